@@ -42,6 +42,19 @@ Grids and the overlap rule
   particle's circulation is therefore distributed once, onto one grid: the
   grids overlap without double counting. Particles found inside the body are
   replaced by their mirror image (reflection), circulation unchanged.
+* **Several bodies** (a :class:`~sphvortex.vortex.panels.BodySet`): every
+  body has its own body-fitted band, and a particle is owned by the band of
+  the body nearest to it if its distance to that body is below
+  :math:`d_{\text{own}}`, else by the Cartesian grid; a particle inside a
+  body is reflected across that body's wall. Overlapping bands are rejected:
+  the gap between any two contours must exceed the sum of their band depths
+  (:meth:`LambOseenGrid.check_bodies`, a :class:`~sphvortex.errors.ConfigError`
+  on ``panels``), so that no band node lies in another body or its band, a
+  particle is within :math:`d_{\text{own}}` of at most one body, and the
+  single-body argument above holds for each body unchanged: every particle's
+  circulation goes once onto one grid, and the total is conserved to
+  round-off. Each body's sheet is released onto its own band and reported per
+  body (:attr:`DiffusionReport.released_bodies`).
 * **Normalisation**: each particle's weights :math:`A_i[G(x_i - x_p) +
   G(x_i - x_p^*)]` are divided by their sum, so circulation is conserved to
   round-off (the per-particle sums are formed before the nodes gather them,
@@ -122,7 +135,7 @@ from ..core import rng
 from ..errors import ConfigError, SimulationError
 from ..errors import check_real as _real
 from ..registry import Registry
-from .panels import Panels
+from .panels import BodySet, Panels
 
 __all__ = [
     "BodyFittedGrid",
@@ -257,6 +270,9 @@ class DiffusionReport:
         :math:`\sum\Gamma` and :math:`\sum|\Gamma|` of the dropped particles.
     threshold : float
         The drop threshold used.
+    released_bodies : list of float
+        :math:`\sum_k\gamma_k\Delta s_k` of each body's sheet (one entry for a
+        single body, empty without a sheet).
     cutoff, spacing : float
         Kernel cut-off radius :math:`r_c` and Cartesian spacing :math:`h` (for
         the random walk: the step :math:`\sqrt{2\nu\Delta t_d}`).
@@ -276,6 +292,7 @@ class DiffusionReport:
     threshold: float = 0.0
     cutoff: float = 0.0
     spacing: float = 0.0
+    released_bodies: list = field(default_factory=list)
 
     @property
     def circulation_error(self) -> float:
@@ -302,6 +319,9 @@ class DiffusionResult:
     next_id : int
         First id not used yet.
     report : DiffusionReport
+    owner : ndarray of int64, shape (n,), optional
+        Body whose band holds the particle (its index in the body set, 0 for a
+        single body), -1 on the Cartesian grid; None for the random walk.
     """
 
     x: np.ndarray
@@ -311,6 +331,7 @@ class DiffusionResult:
     body_fitted: np.ndarray
     next_id: int
     report: DiffusionReport = field(default_factory=DiffusionReport)
+    owner: np.ndarray | None = None
 
     @property
     def vorticity(self) -> np.ndarray:
@@ -620,10 +641,11 @@ class DiffusionScheme:
         ----------
         x : array_like, shape (n, 2)
         gamma : array_like, shape (n,)
-        panels : Panels, optional
-            The body at its current position (none: free space).
+        panels : Panels or BodySet, optional
+            The body (or bodies) at its current position (none: free space).
         sheet : array_like, shape (N,), optional
-            Sheet density :math:`\\gamma_k` per panel (3-16) to release this step.
+            Sheet density :math:`\\gamma_k` per panel (3-16) to release this step
+            (all panels of a body set, body after body).
         ids : array_like of int, shape (n,), optional
             Global particle ids (default ``0 .. n-1``).
         step : int
@@ -636,8 +658,10 @@ class DiffusionScheme:
     def _common(self, x, gamma, panels, sheet, ids, next_id, step):
         x = _positions("x", x)
         gamma = _per("gamma", gamma, len(x))
-        if panels is not None and not isinstance(panels, Panels):
-            raise ConfigError("panels", f"got {type(panels).__name__}; allowed: a Panels body")
+        if panels is not None and not isinstance(panels, Panels | BodySet):
+            raise ConfigError(
+                "panels", f"got {type(panels).__name__}; allowed: a Panels body or a BodySet"
+            )
         if sheet is not None:
             if panels is None:
                 raise ConfigError("sheet", "a wall sheet needs the panels it lives on")
@@ -725,17 +749,42 @@ class LambOseenGrid(DiffusionScheme):
             max_particles = int(max_particles)
         self.max_particles = max_particles
         self.kappa = 1.0 / (4.0 * self.nu * self.dt)
-        self._grid_cache = None
+        self._grid_cache: dict = {}
 
     # ---- grids -------------------------------------------------------------------
     def body_grid(self, panels: Panels) -> BodyFittedGrid:
         """The body-fitted grid for ``panels`` (cached for the same object)."""
-        c = self._grid_cache
+        # keyed by identity: a moved copy of a body is another body
+        c = self._grid_cache.get(id(panels))
         if c is not None and c[0] is panels:
             return c[1]
         g = BodyFittedGrid(panels, self.dn, self.own_distance + self.cutoff, self.ds)
-        self._grid_cache = (panels, g)
+        self._grid_cache[id(panels)] = (panels, g)
         return g
+
+    def check_bodies(self, bodies: BodySet) -> None:
+        r"""Reject a body set whose body-fitted bands overlap.
+
+        Bodies :math:`a, b` need a gap larger than the sum of their band depths
+        :math:`J\Delta n \ge d_{\text{own}} + r_c`; otherwise a
+        :class:`~sphvortex.errors.ConfigError` on ``panels`` names the pair and
+        the smallest admissible gap. A smaller diffusion step (or viscosity)
+        makes the bands thinner.
+        """
+        if not isinstance(bodies, BodySet) or bodies.count < 2:
+            return
+        depth = [self.body_grid(P).depth for P in bodies.bodies]
+        for a in range(bodies.count):
+            for b in range(a + 1, bodies.count):
+                need = depth[a] + depth[b]
+                gap = bodies.gap(a, b)
+                if gap <= need:
+                    raise ConfigError(
+                        "panels",
+                        f"bodies {a} and {b} are {gap:.4g} apart and their body-fitted bands "
+                        f"({depth[a]:.4g}, {depth[b]:.4g} deep) overlap; allowed: a gap above "
+                        f"{need:.4g} (or a smaller diffusion step dt, which thins the bands)",
+                    )
 
     def classify(self, x, panels: Panels):
         """Per particle: wall distance (>= 0 after reflection), mirror image, reflected flag.
@@ -773,22 +822,48 @@ class LambOseenGrid(DiffusionScheme):
             spacing=self.h,
         )
         R2 = self.cutoff**2
-        parts_x, parts_g, parts_a, parts_b = [], [], [], []
+        parts_x, parts_g, parts_a, parts_o = [], [], [], []
         if panels is not None:
-            xr, image, d, reflected = self.classify(x, panels)
+            multi = isinstance(panels, BodySet)
+            bodies = panels.bodies if multi else [panels]
+            if multi:
+                self.check_bodies(panels)
+                xr, image = np.array(x, copy=True), np.array(x, copy=True)
+                d = np.full(len(x), np.inf)
+                reflected = np.zeros(len(x), dtype=bool)
+                owner = np.full(len(x), -1, dtype=np.int64)
+                for b, P in enumerate(bodies):
+                    xb, ib, db, rb = self.classify(x, P)
+                    # the nearest body owns the particle (a particle inside a body is
+                    # nearer to it than to any other, so it is reflected there)
+                    m = db < d
+                    xr[m], image[m], d[m], reflected[m], owner[m] = xb[m], ib[m], db[m], rb[m], b
+                sheets = [None] * len(bodies) if sheet is None else panels.split(sheet)
+            else:
+                xr, image, d, reflected = self.classify(x, panels)
+                owner = np.zeros(len(x), dtype=np.int64)
+                sheets = [sheet]
             band = d < self.own_distance
             rep.n_reflected = int(np.count_nonzero(reflected))
             rep.n_body_fitted = int(np.count_nonzero(band))
-            grid = self.body_grid(panels)
-            g_band = self._band(xr[band], image[band], gamma[band], grid, R2, rep)
+            released = []
+            for b, (P, sh) in enumerate(zip(bodies, sheets, strict=True)):
+                mine = band & (owner == b)
+                grid = self.body_grid(P)
+                g_band = self._band(xr[mine], image[mine], gamma[mine], grid, R2, rep)
+                if sh is not None:
+                    c = sh * P.length
+                    released.append(math.fsum(c))
+                    g_band = g_band + grid.release(c, self.nu, self.dt, self.sheet_rule)
+                parts_x.append(grid.x)
+                parts_g.append(g_band)
+                parts_a.append(grid.area)
+                parts_o.append(np.full(len(grid.x), b, dtype=np.int64))
             if sheet is not None:
-                c = sheet * panels.length
-                rep.circulation_released = math.fsum(c)
-                g_band = g_band + grid.release(c, self.nu, self.dt, self.sheet_rule)
-            parts_x.append(grid.x)
-            parts_g.append(g_band)
-            parts_a.append(grid.area)
-            parts_b.append(np.ones(len(grid.x), dtype=bool))
+                rep.released_bodies = released
+                rep.circulation_released = (
+                    math.fsum(sheet * panels.length) if multi else released[0]
+                )
             cart = ~band
             xc, gc = xr[cart], gamma[cart]
         else:
@@ -798,14 +873,14 @@ class LambOseenGrid(DiffusionScheme):
             parts_x.append(X)
             parts_g.append(G)
             parts_a.append(np.full(len(X), self.h * self.h))
-            parts_b.append(np.zeros(len(X), dtype=bool))
+            parts_o.append(np.full(len(X), -1, dtype=np.int64))
         if parts_x:
             X = np.concatenate(parts_x)
             G = np.concatenate(parts_g)
             A = np.concatenate(parts_a)
-            Bf = np.concatenate(parts_b)
+            Ow = np.concatenate(parts_o)
         else:
-            X, G, A, Bf = np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=bool)
+            X, G, A, Ow = np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64)
         absg = np.abs(G)
         thr = max(self.min_circulation, self.drop_tol * (float(absg.max()) if len(G) else 0.0))
         keep = absg > thr
@@ -814,7 +889,7 @@ class LambOseenGrid(DiffusionScheme):
         rep.n_dropped = int(np.count_nonzero(drop))
         rep.circulation_dropped = math.fsum(G[drop])
         rep.absolute_dropped = math.fsum(absg[drop])
-        X, G, A, Bf = X[keep], G[keep], A[keep], Bf[keep]
+        X, G, A, Ow = X[keep], G[keep], A[keep], Ow[keep]
         n = len(X)
         if self.max_particles is not None and n > self.max_particles:
             raise ParticleLimitError(
@@ -829,9 +904,10 @@ class LambOseenGrid(DiffusionScheme):
             gamma=G,
             ids=next_id + np.arange(n, dtype=np.int64),
             area=A,
-            body_fitted=Bf,
+            body_fitted=Ow >= 0,
             next_id=next_id + n,
             report=rep,
+            owner=Ow,
         )
 
     def _cartesian(self, x, g, R2):
@@ -901,7 +977,7 @@ class LambOseenGrid(DiffusionScheme):
             # of the nearest panel takes the circulation, so none is lost
             k, _, _ = grid.panels.nearest(xb[orphan])
             np.add.at(out, grid.offset[k], gb[orphan])
-            rep.n_orphans = int(np.count_nonzero(orphan))
+            rep.n_orphans += int(np.count_nonzero(orphan))
         return out
 
 
@@ -959,8 +1035,12 @@ class RandomWalk(DiffusionScheme):
         s = math.sqrt(2.0 * self.nu * self.dt)
         xn = x + s * rng.normal(self.seed, int(step), ids, 2, stream=0) if len(x) else x.copy()
         gn, idn = gamma.copy(), ids.copy()
+        multi = isinstance(panels, BodySet)
+        bodies = [] if panels is None else (panels.bodies if multi else [panels])
         if sheet is not None:
             m = self.per_panel
+            # the panels of a body set share one id range, so the increments do not depend
+            # on how the panels are grouped into bodies
             nid = next_id + np.arange(panels.n * m, dtype=np.int64)
             frac = (np.arange(m) + 0.5) / m
             base = (
@@ -976,12 +1056,16 @@ class RandomWalk(DiffusionScheme):
             ).reshape(-1, 2)
             gs = np.repeat(sheet * panels.length / m, m)
             rep.circulation_released = math.fsum(gs)
+            if multi:
+                rep.released_bodies = [math.fsum(v) for v in panels.split(sheet * panels.length)]
+            else:
+                rep.released_bodies = [rep.circulation_released]
             xn = np.vstack([xn, xs])
             gn = np.concatenate([gn, gs])
             idn = np.concatenate([idn, nid])
             next_id += len(nid)
-        if panels is not None:
-            rep.n_reflected = self._reflect(xn, panels)
+        for P in bodies:
+            rep.n_reflected += self._reflect(xn, P)
         rep.n_out = len(xn)
         rep.circulation_out = math.fsum(gn)
         rep.spacing = s

@@ -52,7 +52,7 @@ import math
 import numpy as np
 
 from ..errors import ConfigError
-from .panels import Panels
+from .panels import BodySet, Panels
 
 __all__ = [
     "coefficients",
@@ -202,6 +202,10 @@ def surface_force(panels: Panels, p, omega_wall, mu: float):
 def impulse(x, gamma, panels: Panels | None = None, g=None, omega: float = 0.0) -> np.ndarray:
     r"""Vorticity impulse :math:`\int x\times\omega\,dA` (per unit depth, as a 2-vector).
 
+    ``panels`` may be a :class:`~sphvortex.vortex.panels.BodySet`: the bound sheets
+    of all bodies then enter (``g`` over all panels), and :math:`-\rho\,dI/dt` is
+    the force on all bodies together.
+
     .. math::
         I = \sum_j\Gamma_j(y_j, -x_j) + \sum_k g_k\Delta s_k(y_k, -x_k)
             + 2\Omega A(y_c, -x_c),
@@ -217,7 +221,10 @@ def impulse(x, gamma, panels: Panels | None = None, g=None, omega: float = 0.0) 
     ix = math.fsum(gam * x[:, 1])
     iy = -math.fsum(gam * x[:, 0])
     if panels is not None:
-        panels = _panels(panels)
+        if not isinstance(panels, BodySet):
+            panels = _panels(panels)
+        elif omega:
+            raise ConfigError("omega", "allowed: 0 for several bodies (rotation not implemented)")
         c = _per_panel("g", g, panels.n) * panels.length
         ix += math.fsum(c * panels.midpoint[:, 1])
         iy -= math.fsum(c * panels.midpoint[:, 0])

@@ -127,6 +127,26 @@ with 300 panels, error below 0.1 ``tol``
 The influence matrix depends only on the shape, so it is factorised once;
 :meth:`Panels.moved` returns the rigidly displaced body sharing the
 factorisation.
+
+Several bodies
+--------------
+:class:`BodySet` holds :math:`B` closed contours (disjoint, none inside
+another) and solves (3-15) for all their sheets together: panel :math:`i` of
+body :math:`a` sees the sheets of every body, so the matrix is the full
+:math:`B_{ik}` over all panels, computed with the same closed-form panel
+integrals (the reciprocity formula holds for any two panels). Each closed
+contour adds one null vector (the circulatory flow around that body, its
+field inside the other bodies cancelled by their zero-circulation sheets), so
+the system is closed by one Kelvin condition per body,
+
+.. math::
+    \sum_{k\in b} g_k\,\Delta s_k = -C_b, \qquad b = 1\dots B,
+
+with one extra unknown :math:`\lambda_b` in the rows of body :math:`b`
+(:meth:`BodySet.solve`). The columns of :math:`B` still sum to zero over the
+panels of each body (the angle a closed contour subtends at a point outside it
+is 0), so every :math:`\lambda_b` is a pure discretisation residual, as for
+one body.
 """
 
 from __future__ import annotations
@@ -140,7 +160,7 @@ import scipy.linalg
 
 from ..errors import ConfigError
 
-__all__ = ["Panels", "WallSolution"]
+__all__ = ["BodySet", "Panels", "WallSolution"]
 
 _INV2PI = 1.0 / (2.0 * math.pi)
 _INV4PI = 1.0 / (4.0 * math.pi)
@@ -1110,6 +1130,274 @@ class Panels:
     def radius(self) -> float:
         """Largest distance of a vertex from :attr:`center` (bounding circle radius)."""
         return float(np.max(np.hypot(*(self.start - self.center).T)))
+
+
+# ---- several bodies ----------------------------------------------------------------
+class BodySet:
+    r"""Several rigid bodies, each a closed :class:`Panels` contour, in one BIE (3-15).
+
+    The panels of all bodies are numbered body after body
+    (:attr:`offset`); the concatenated arrays (:attr:`start`, :attr:`end`,
+    :attr:`midpoint`, :attr:`length`, :attr:`tangent`, :attr:`normal`) have the
+    meaning of :class:`Panels`' over all :attr:`n` panels, so a bound sheet
+    ``g`` of the set is one array of length :attr:`n`.
+
+    The coupled system of (3-15) with one Kelvin row per body is
+
+    .. math::
+        \sum_{k} B_{ik}\,g_k + \lambda_{b(i)}\,\Delta s_i = r_i, \qquad
+        \sum_{k\in b} g_k\,\Delta s_k = -C_b \quad (b = 1\dots B),
+
+    :math:`B_{ik}` over all pairs of panels (the sheet of body :math:`a` acts on
+    the panels of body :math:`b`), :math:`r_i` the right-hand side of
+    :meth:`Panels.solve` and :math:`C_b` the circulation passed for body
+    :math:`b`. The matrix depends on the shapes and their placement only and is
+    factorised once.
+
+    Parameters
+    ----------
+    bodies : sequence of Panels
+        At least one body. The contours must be disjoint and none may lie
+        inside another.
+    names : sequence of str, optional
+        One name per body (default ``body0``, ``body1``, ...), used as the
+        prefix of its load columns.
+
+    Attributes
+    ----------
+    bodies : list of Panels
+    count : int
+        Number of bodies :math:`B`.
+    offset : ndarray of int64, shape (B + 1,)
+        First panel of each body.
+    area : float
+        Total area of the bodies.
+    """
+
+    def __init__(self, bodies, names=None):
+        if isinstance(bodies, Panels):
+            bodies = [bodies]
+        try:
+            bodies = list(bodies)
+        except TypeError:
+            raise ConfigError("panels", "allowed: a Panels or a sequence of Panels") from None
+        if not bodies:
+            raise ConfigError("panels", "got no body; allowed: at least one Panels")
+        for b, P in enumerate(bodies):
+            if not isinstance(P, Panels):
+                raise ConfigError("panels", f"body {b} is a {type(P).__name__}; allowed: a Panels")
+        if names is None:
+            names = [f"body{b}" for b in range(len(bodies))]
+        names = [str(v) for v in names]
+        if len(names) != len(bodies) or len(set(names)) != len(names):
+            raise ConfigError(
+                "names", f"got {names!r}; allowed: {len(bodies)} distinct names, one per body"
+            )
+        self.bodies = bodies
+        self.names = names
+        self.count = len(bodies)
+        for a in range(self.count):
+            for b in range(a + 1, self.count):
+                g = self.gap(a, b)
+                if g <= 0.0:
+                    raise ConfigError(
+                        "panels",
+                        f"bodies {a} and {b} overlap or one lies inside the other; allowed: "
+                        "disjoint contours",
+                    )
+        self.offset = np.concatenate([[0], np.cumsum([P.n for P in bodies])]).astype(np.int64)
+        self.n = int(self.offset[-1])
+        cat = lambda k: np.ascontiguousarray(  # noqa: E731
+            np.concatenate([getattr(P, k) for P in bodies])
+        )
+        self.start, self.end, self.midpoint = cat("start"), cat("end"), cat("midpoint")
+        self.length, self.tangent, self.normal = cat("length"), cat("tangent"), cat("normal")
+        self.body = np.repeat(np.arange(self.count), [P.n for P in bodies]).astype(np.int64)
+        self.perimeter = float(sum(P.perimeter for P in bodies))
+        self.area = float(sum(P.area for P in bodies))
+        self._lu = None
+
+    def slices(self) -> list[slice]:
+        """The panel range of every body in the concatenated arrays."""
+        return [slice(int(self.offset[b]), int(self.offset[b + 1])) for b in range(self.count)]
+
+    def split(self, a) -> list[np.ndarray]:
+        """Per-body views of a per-panel array ``a`` (first axis of length :attr:`n`)."""
+        return [a[s] for s in self.slices()]
+
+    def gap(self, a: int, b: int) -> float:
+        """Smallest distance between the contours of bodies ``a`` and ``b`` (<= 0: they meet).
+
+        Two disjoint segments are closest at an end point of one of them, so the
+        smallest signed vertex-to-contour distance both ways is the gap; a
+        negative value means a vertex of one body lies inside the other.
+        """
+        A, B = self.bodies[a], self.bodies[b]
+        return float(min(np.min(B.nearest(A.start)[1]), np.min(A.nearest(B.start)[1])))
+
+    def min_gap(self) -> tuple[float, int, int]:
+        """The smallest gap between any two bodies and the pair (``inf`` for one body)."""
+        best = (math.inf, -1, -1)
+        for a in range(self.count):
+            for b in range(a + 1, self.count):
+                g = self.gap(a, b)
+                if g < best[0]:
+                    best = (g, a, b)
+        return best
+
+    # ---- the coupled BIE ------------------------------------------------------------
+    def influence_matrix(self) -> np.ndarray:
+        r"""Matrix :math:`B_{ik}` of the coupled (3-15) over all panels of all bodies.
+
+        .. math::
+            B_{ik} = -\frac{1}{2\pi}\int_{\text{panel }k}\theta_i(y)\,ds_y,
+            \qquad B_{ii} = -\frac{\Delta s_i}{2},
+
+        as :meth:`Panels.influence_matrix`, for panels on the same or on different
+        bodies alike.
+        """
+        B = np.empty((self.n, self.n))
+        _influence(self.start, self.end, self.tangent, self.length, B)
+        return B
+
+    def _factor(self):
+        if self._lu is None:
+            n, nb_ = self.n, self.count
+            M = np.zeros((n + nb_, n + nb_))
+            M[:n, :n] = self.influence_matrix()
+            for b, s in enumerate(self.slices()):
+                # lambda_b: a uniform tangential velocity on the panels of body b only
+                M[s, n + b] = self.length[s]
+                M[n + b, s] = self.length[s]
+            self._lu = scipy.linalg.lu_factor(M, check_finite=False)
+        return self._lu
+
+    def quadrature(self, q: int = 3):
+        """Gauss–Legendre points and weights on every panel (see :meth:`Panels.quadrature`)."""
+        parts = [P.quadrature(q) for P in self.bodies]
+        x = np.ascontiguousarray(np.concatenate([p[0] for p in parts]))
+        return x, np.concatenate([p[1] for p in parts])
+
+    def solve(
+        self, u_inf=(0.0, 0.0), u_vortex=None, *, circulation=None, u_body=(0.0, 0.0), omega=0.0
+    ) -> WallSolution:
+        r"""Solve the coupled (3-15) with one Kelvin condition per body.
+
+        Parameters
+        ----------
+        u_inf : array_like, shape (2,)
+            Free stream :math:`u_\infty`.
+        u_vortex : array_like, shape (N, 2) or (N, q, 2), optional
+            Velocity of the vortices at the midpoints or Gauss points of all
+            panels (as :meth:`Panels.solve`).
+        circulation : array_like, shape (B,)
+            :math:`C_b`, the circulation body :math:`b` has released into the
+            fluid so far; its sheet then carries :math:`\sum_{k\in b} g_k\Delta
+            s_k = -C_b`. Default zeros.
+        u_body : array_like, shape (2,)
+            Common translation velocity :math:`U_b` of the bodies (they move together).
+        omega : float
+            Must be 0: a rotation of several bodies is not implemented.
+
+        Returns
+        -------
+        WallSolution
+            Over all panels (concatenated, body after body), with ``lam`` the
+            largest :math:`|\lambda_b|`; :meth:`walls` splits it per body.
+        """
+        uinf = _vector("u_inf", u_inf)
+        ub = _vector("u_body", u_body)
+        if float(omega) != 0.0:
+            raise ConfigError("omega", f"got {omega!r}; allowed: 0 for several bodies")
+        if circulation is None:
+            c = np.zeros(self.count)
+        else:
+            c = np.asarray(circulation, dtype=np.float64).reshape(-1)
+            if c.shape != (self.count,) or not np.all(np.isfinite(c)):
+                raise ConfigError(
+                    "circulation", f"allowed: {self.count} finite numbers, one per body"
+                )
+        t, L = self.tangent, self.length
+        ub_t = t @ ub
+        uinf_t = t @ uinf
+        rhs = L * (ub_t - uinf_t)
+        if u_vortex is not None:
+            uv = np.asarray(u_vortex, dtype=np.float64)
+            if uv.shape == (self.n, 2):
+                rhs -= L * np.sum(uv * t, axis=1)
+            elif uv.ndim == 3 and uv.shape[0] == self.n and uv.shape[2] == 2:
+                _, w = self.quadrature(uv.shape[1])
+                rhs -= np.sum(w * np.einsum("kqd,kd->kq", uv, t), axis=1)
+            else:
+                raise ConfigError(
+                    "u_vortex", f"got shape {uv.shape}; allowed: ({self.n}, 2) or ({self.n}, q, 2)"
+                )
+            if not np.all(np.isfinite(uv)):
+                raise ConfigError("u_vortex", "contains NaN or inf; allowed: finite floats")
+        sol = scipy.linalg.lu_solve(self._factor(), np.concatenate([rhs, -c]), check_finite=False)
+        g = sol[: self.n]
+        lam = sol[self.n :]
+        return WallSolution(
+            g=g,
+            u_wall_t=g + ub_t,
+            u_inf_t=uinf_t,
+            u_body_t=ub_t,
+            omega=0.0,
+            lam=float(np.max(np.abs(lam))),
+        )
+
+    def walls(self, wall: WallSolution) -> list[WallSolution]:
+        """Per-body views of a solution over all panels (``lam`` NaN: it is not stored per body)."""
+        return [
+            WallSolution(
+                g=wall.g[s],
+                u_wall_t=wall.u_wall_t[s],
+                u_inf_t=wall.u_inf_t[s],
+                u_body_t=wall.u_body_t[s],
+                omega=wall.omega,
+                lam=math.nan,
+            )
+            for s in self.slices()
+        ]
+
+    def circulations(self, g) -> np.ndarray:
+        r"""Sheet circulation :math:`\sum_{k\in b} g_k\Delta s_k` of every body."""
+        gl = np.asarray(g, dtype=np.float64) * self.length
+        return np.array([math.fsum(gl[s]) for s in self.slices()])
+
+    # ---- velocities (3-14) ---------------------------------------------------------
+    def sheet_velocity(self, g, x, tol: float = 0.0) -> np.ndarray:
+        """Velocity at ``x`` of the sheets ``g`` of all bodies (:meth:`Panels.sheet_velocity`)."""
+        g = np.ascontiguousarray(g, dtype=np.float64)
+        if g.shape != (self.n,):
+            raise ConfigError("g", f"got shape {g.shape}; allowed: ({self.n},)")
+        x = _points_array_any("x", x)
+        out = np.zeros((len(x), 2))
+        for P, s in zip(self.bodies, self.slices(), strict=True):
+            out += P.sheet_velocity(g[s], x, tol)
+        return out
+
+    def induced_velocity(self, x, wall: WallSolution, tol: float = 0.0) -> np.ndarray:
+        """Body part of (3-14) at ``x``: the bound sheets of all bodies."""
+        return self.sheet_velocity(wall.g, x, tol)
+
+    def nearest(self, x):
+        """Nearest panel (global index), signed distance and mirror image, over all bodies.
+
+        The body with the smallest signed distance wins: a point inside a body
+        (negative distance) belongs to that body.
+        """
+        x = _points_array_any("x", x)
+        best = np.full(len(x), np.inf)
+        k = np.zeros(len(x), dtype=np.int64)
+        im = np.array(x, copy=True)
+        for b, P in enumerate(self.bodies):
+            kb, db, ib = P.nearest(x)
+            m = db < best
+            best[m] = db[m]
+            k[m] = kb[m] + self.offset[b]
+            im[m] = ib[m]
+        return k, best, im
 
 
 def _tolerance(tol) -> float:

@@ -79,6 +79,46 @@ difference) centred at :math:`t_{n+1} - \Delta t/2`. The impulsive start
 itself (the release of the potential-flow slip at :math:`t = 0`, a delta
 function in the force) appears in neither.
 
+Several bodies
+--------------
+``panels`` may be a :class:`~sphvortex.vortex.panels.BodySet` (or a list of
+:class:`~sphvortex.vortex.panels.Panels`): rigid bodies at rest relative to
+each other, each with its own closed contour, all in the same frame and the
+same relative stream :math:`U_r(t)`. Every substep handles all of them:
+
+1. (3-15) is one coupled system over all panels (each body's panels see
+   every sheet), closed by one Kelvin condition per body,
+   :math:`\sum_{k\in b} g_k\Delta s_k = -C_b`, :math:`C_b` the circulation
+   body :math:`b` has released so far (:attr:`VortexMethod.released_bodies`;
+   the initial circulation of free vortices is counted for the first body).
+   This is the discrete form of the fact that the pressure is single valued
+   around each body: the net vorticity flux out of a body at rest vanishes
+   (Lighthill), so what a body releases it keeps as bound circulation of the
+   opposite sign. Vortices that wander into a body are reflected across its
+   wall (circulation unchanged), so no body absorbs circulation and nothing
+   needs crediting; dropped circulation (population control, wake cut) is
+   kept in one total, as it cannot be traced back to a body.
+2. (3-16): each body's sheet is the slip on its panels.
+3. (3-17): a body-fitted band per body with its image, the Cartesian grid
+   elsewhere; a particle belongs to the band of its nearest body or to the
+   Cartesian grid, and overlapping bands are rejected (a
+   :class:`~sphvortex.errors.ConfigError` on ``panels``; see
+   :mod:`sphvortex.vortex.diffusion`).
+4. (3-18): the vortices move in the field of all sheets.
+
+Loads: the wall-stress route (3-20)-(3-22) per body, in the columns
+``body0_cd``, ``body0_cl``, ``body0_cd_pressure`` ... (the body's name from
+the :class:`~sphvortex.vortex.panels.BodySet`), and their sums in the
+single-body columns ``cd``, ``cl`` ...; the impulse route
+``cd_impulse``, ``cl_impulse`` gives the force on all bodies together only:
+:math:`-\rho\,dI/dt` is the rate of change of the impulse of the whole
+vorticity field and has no exact split between bodies (a per-body split
+needs a projection of the vortex force onto each body, e.g. by auxiliary
+potentials, which is not implemented). ``body0_circulation`` and
+``body0_released`` are each body's bound circulation and its :math:`C_b`.
+Not implemented for several bodies: the rotation pulse (``perturbation =
+"rotation"``); bodies moving relative to each other.
+
 Restart: the checkpoint holds the particles, their ids, the next id, the
 Kelvin bookkeeping (released and dropped circulation), the bound sheet of the
 current state, the last released sheet and its :math:`\Delta t_d`, the time
@@ -101,7 +141,7 @@ from ..errors import check_real as _real
 from . import loads
 from .diffusion import LambOseenGrid, diffusion_schemes
 from .fmm import near_field_radius
-from .panels import Panels, WallSolution
+from .panels import BodySet, Panels, WallSolution
 from .sheet import sheet_from_wall
 
 __all__ = ["VortexMethod"]
@@ -226,8 +266,10 @@ class VortexMethod(Model):
         body accelerated from rest over ``start_time``).
     start_time : float
         :math:`T_a > 0` of the smooth start.
-    panels : Panels, optional
-        The body (none: free space).
+    panels : Panels, BodySet or sequence of Panels, optional
+        The body (none: free space), or several bodies (a sequence is made a
+        :class:`~sphvortex.vortex.panels.BodySet`; see "Several bodies" in the
+        module docstring).
     core : str
         Registered core of :math:`K_\varepsilon` (:data:`sphvortex.core.vortex_cores.cores`).
     core_ratio : float
@@ -315,8 +357,20 @@ class VortexMethod(Model):
         self.dt = _real("dt", p["dt"])
         self.u_inf = _vec2("u_inf", p["u_inf"])
         self.panels = p["panels"]
-        if self.panels is not None and not isinstance(self.panels, Panels):
-            raise ConfigError("panels", f"got {type(self.panels).__name__}; allowed: a Panels")
+        if isinstance(self.panels, list | tuple):
+            self.panels = BodySet(self.panels)
+        if self.panels is not None and not isinstance(self.panels, Panels | BodySet):
+            raise ConfigError(
+                "panels",
+                f"got {type(self.panels).__name__}; allowed: a Panels, a BodySet or a list of "
+                "Panels",
+            )
+        # several bodies take the generalised paths; one body keeps the single-body code
+        self.multi = isinstance(self.panels, BodySet)
+        if self.panels is None:
+            self.bodies: list[Panels] = []
+        else:
+            self.bodies = self.panels.bodies if self.multi else [self.panels]
         cores.get(p["core"], "core")
         self.core = p["core"]
         self.k = _int("diffusion_every", p["diffusion_every"], 1, 1000)
@@ -334,6 +388,11 @@ class VortexMethod(Model):
             )
         if p["perturbation"] != "none" and self.panels is None:
             raise ConfigError("perturbation", "a pulse of the body needs a body (panels)")
+        if p["perturbation"] == "rotation" and self.multi:
+            raise ConfigError(
+                "perturbation",
+                "got 'rotation' with several bodies (not implemented); allowed: none, translation",
+            )
         if p["start"] not in STARTS:
             raise ConfigError("start", f"got {p['start']!r}; allowed: {', '.join(STARTS)}")
         self.start = p["start"]
@@ -395,10 +454,13 @@ class VortexMethod(Model):
             if gaussian:
                 rho = near_field_radius(cores.get(self.core, "core"), self.fmm_tol)
                 self._dc = max(rho * self.sigma, 3.0 * lm)
-                self._ring = P.radius + self._dc
+                self._rings = [B.radius + self._dc for B in self.bodies]
             else:
                 self._dc = math.inf
-                self._ring = P.radius + 6.0 * self.sigma + lm
+                self._rings = [B.radius + 6.0 * self.sigma + lm for B in self.bodies]
+            self._slices = self.panels.slices() if self.multi else [slice(0, P.n)]
+            if self.multi and isinstance(self.diffusion, LambOseenGrid):
+                self.diffusion.check_bodies(self.panels)
         # wall time per substep (bie, velocity, diffusion, loads), for the benchmarks
         self.timings = dict.fromkeys(TIMED, 0.0)
         # Kelvin bookkeeping and the load history; see checkpoint_state for the full list
@@ -408,7 +470,14 @@ class VortexMethod(Model):
         self.sheet = None if self.panels is None else np.zeros(self.panels.n)
         self.omega_wall = None if self.panels is None else np.full(self.panels.n, math.nan)
         self.wall: WallSolution | None = None
-        self._loads = dict.fromkeys(_LOAD_COLUMNS, math.nan)
+        # circulation released by each body (several bodies; Kelvin per body)
+        self.released_bodies = np.zeros(len(self.bodies))
+        self._load_columns = _LOAD_COLUMNS
+        if self.multi:
+            self._load_columns = _LOAD_COLUMNS + tuple(
+                f"{name}_{c}" for name in self.panels.names for c in _BODY_COLUMNS
+            )
+        self._loads = dict.fromkeys(self._load_columns, math.nan)
         self._report = None
         self._p = None
         self.set_particles(np.zeros((0, 2)), np.zeros(0))
@@ -493,8 +562,16 @@ class VortexMethod(Model):
         return np.array([self.u_inf[0] * ds, self.u_inf[1] * ds - self._pulse("translation", t)[1]])
 
     @property
-    def kelvin(self) -> float:
-        """Circulation passed to Kelvin's condition: initial plus all ever released."""
+    def kelvin(self):
+        """Circulation passed to Kelvin's condition: initial plus all ever released.
+
+        With several bodies, one value per body: what that body has released, the
+        initial circulation of the free vortices counted for the first body.
+        """
+        if self.multi:
+            c = np.array(self.released_bodies)
+            c[0] += self.sc["initial_circulation"]
+            return c
         return self.sc["initial_circulation"] + self.sc["released"]
 
     # ---- substep 1: velocity (3-14) with the BIE (3-15) ----------------------------
@@ -547,22 +624,24 @@ class VortexMethod(Model):
         uq = self._vortex_velocity(x, g, self._xq) if u_gauss is None else u_gauss
         uq = uq.reshape(P.n, self.q, 2)
         out += np.sum(self._wq * np.einsum("kqd,kd->kq", uq, P.tangent), axis=1) / P.length
-        near = np.hypot(*(x - P.center).T) <= self._ring
-        if np.any(near):
-            _near_wall_correction(
-                cores.get(self.core, "core").kind,
-                P.start,
-                P.end,
-                P.tangent,
-                P.length,
-                self._xq3,
-                self._wq,
-                np.ascontiguousarray(x[near]),
-                np.ascontiguousarray(g[near]),
-                self.sigma,
-                self._dc,
-                out,
-            )
+        for B, sl, ring in zip(self.bodies, self._slices, self._rings, strict=True):
+            near = np.hypot(*(x - B.center).T) <= ring
+            if np.any(near):
+                # each body's panels see the vortices near that body (out[sl] is a view)
+                _near_wall_correction(
+                    cores.get(self.core, "core").kind,
+                    B.start,
+                    B.end,
+                    B.tangent,
+                    B.length,
+                    self._xq3[sl],
+                    self._wq[sl],
+                    np.ascontiguousarray(x[near]),
+                    np.ascontiguousarray(g[near]),
+                    self.sigma,
+                    self._dc,
+                    out[sl],
+                )
         return out
 
     def _solve(self, t, x, g, u_gauss=None) -> WallSolution:
@@ -612,6 +691,7 @@ class VortexMethod(Model):
 
     def _impulse(self, t, x, g, wall):
         om = self.omega_at(t)
+        # several bodies: the impulse of all the vorticity, bound sheets of every body included
         i = loads.impulse(x, g, self.panels, wall.g, om)
         c = self.sc["cut_gamma"]
         if c:
@@ -650,6 +730,8 @@ class VortexMethod(Model):
             rep = res.report
             self._report = rep
             self.sc["released"] += rep.circulation_released
+            if self.multi and rep.released_bodies:
+                self.released_bodies += np.array(rep.released_bodies)
             self.sc["dropped"] += rep.circulation_dropped
             self.sc["owed"] = 0.0
             self.sc["tau_last"] = tau_key
@@ -686,10 +768,16 @@ class VortexMethod(Model):
         is no jump in :math:`I`, and their drift adds
         :math:`-\rho\,\Gamma_c\,(u_{\infty,y}, -u_{\infty,x})` to the force. (Far-wake
         vortices travel a little slower than the stream: a small error, visible
-        as the difference between the two load routes.)
+        as the difference between the two load routes.) With several bodies the
+        distance is measured from the centre of the body farthest downstream.
         """
         e = self.u_inf / np.hypot(*self.u_inf)
-        far = (x - self.panels.center) @ e > self.wake_cut
+        if self.multi:
+            # measured from the body farthest downstream
+            c = max((B.center for B in self.bodies), key=lambda v: float(v @ e))
+        else:
+            c = self.panels.center
+        far = (x - c) @ e > self.wake_cut
         if not np.any(far):
             return x, g, area, ids
         gf, xf = g[far], x[far]
@@ -719,51 +807,67 @@ class VortexMethod(Model):
         if not isinstance(self._scheme(tau), LambOseenGrid):
             # no cells near the wall (random walk): the wall vorticity is undefined
             return np.full(self.panels.n, math.nan)
-        grid = self._scheme(tau).body_grid(self.panels)
-        bf = res.body_fitted
-        # the body-fitted particles are the surviving grid nodes, in grid order
-        key = grid.x[:, 0] + 1j * grid.x[:, 1]
-        sub = res.x[bf, 0] + 1j * res.x[bf, 1]
-        gam = np.zeros(len(grid.x))
-        gam[np.isin(key, sub)] = res.gamma[bf]
-        J = min(3, grid.layers)
-        out = np.zeros((self.panels.n, J))
-        for j in range(J):
-            m = grid.layer == j
-            gs = np.bincount(grid.panel[m], weights=gam[m], minlength=self.panels.n)
-            a = np.bincount(grid.panel[m], weights=grid.area[m], minlength=self.panels.n)
-            out[:, j] = gs / a
-        return loads.wall_vorticity(self.panels, out)
+        parts = []
+        for b, P in enumerate(self.bodies):
+            grid = self._scheme(tau).body_grid(P)
+            bf = res.body_fitted if not self.multi else res.owner == b
+            # the body-fitted particles are the surviving grid nodes, in grid order
+            key = grid.x[:, 0] + 1j * grid.x[:, 1]
+            sub = res.x[bf, 0] + 1j * res.x[bf, 1]
+            gam = np.zeros(len(grid.x))
+            gam[np.isin(key, sub)] = res.gamma[bf]
+            J = min(3, grid.layers)
+            out = np.zeros((P.n, J))
+            for j in range(J):
+                m = grid.layer == j
+                gs = np.bincount(grid.panel[m], weights=gam[m], minlength=P.n)
+                a = np.bincount(grid.panel[m], weights=grid.area[m], minlength=P.n)
+                out[:, j] = gs / a
+            parts.append(loads.wall_vorticity(P, out))
+        return parts[0] if not self.multi else np.concatenate(parts)
 
     def _update_loads(self, t, dt):
-        P = self.panels
         x, g = self.state["x"], self.state["gamma"]
         # impulse route: backward difference over the step
         i_new = self._impulse(t + dt, x, g, self.wall)
         f_imp = -self.rho * (i_new - np.array([self.sc["impulse_x"], self.sc["impulse_y"]])) / dt
         self.sc["impulse_x"], self.sc["impulse_y"] = float(i_new[0]), float(i_new[1])
-        # wall-stress route (3-20)-(3-22): tangential body acceleration at the mid-step
+        # wall-stress route (3-20)-(3-22), body by body: tangential body acceleration at the
+        # mid-step
         tm = t + 0.5 * dt
-        r = P.midpoint - P.center
-        acc = (
-            self.omega_dot_at(tm) * np.column_stack([-r[:, 1], r[:, 0]])
-            - (self.omega_at(tm) ** 2) * r
-        )
-        acc_t = np.sum(acc * P.tangent, axis=1)
         # the slip at the end of the step is the vorticity the wall must shed over the time
         # it built up in: its release rate is the flux of (3-22) over that interval
         tau = self.sc["slip_time"]
-        p = loads.wall_pressure(P, sheet_from_wall(self.wall), tau, self.rho, acc_t)
-        fp, ff = loads.surface_force(P, p, np.nan_to_num(self.omega_wall), self.rho * self.nu)
-        if not np.all(np.isfinite(self.omega_wall)):
-            ff = np.full(2, math.nan)
-        self._p = p
-        # from the fixed body in the stream U_r(t) to the accelerating body: -rho A dU_r/dt,
-        # over the step like the pressure and the impulse
-        frame = -self.rho * P.area * (self.stream_at(t + dt) - self.stream_at(t)) / dt
-        fp = fp + frame
-        f_imp = f_imp + frame
+        sheet = sheet_from_wall(self.wall)
         c = lambda f: loads.coefficients(f, self.rho, self.speed, self.length)  # noqa: E731
+        pressures, per_body = [], []
+        for P, sl in zip(self.bodies, self._slices, strict=True):
+            r = P.midpoint - P.center
+            acc = (
+                self.omega_dot_at(tm) * np.column_stack([-r[:, 1], r[:, 0]])
+                - (self.omega_at(tm) ** 2) * r
+            )
+            acc_t = np.sum(acc * P.tangent, axis=1)
+            p = loads.wall_pressure(P, sheet[sl], tau, self.rho, acc_t)
+            ow = self.omega_wall[sl]
+            fp, ff = loads.surface_force(P, p, np.nan_to_num(ow), self.rho * self.nu)
+            if not np.all(np.isfinite(ow)):
+                ff = np.full(2, math.nan)
+            pressures.append(p)
+            # from the fixed body in the stream U_r(t) to the accelerating body: -rho A dU_r/dt,
+            # over the step like the pressure and the impulse
+            frame = -self.rho * P.area * (self.stream_at(t + dt) - self.stream_at(t)) / dt
+            per_body.append((fp + frame, ff))
+        if self.multi:
+            self._p = np.concatenate(pressures)
+            fp = np.sum([f[0] for f in per_body], axis=0)
+            ff = np.sum([f[1] for f in per_body], axis=0)
+            # the impulse gives the force on all the bodies together
+            frame = -self.rho * self.panels.area * (self.stream_at(t + dt) - self.stream_at(t)) / dt
+        else:
+            self._p = pressures[0]
+            fp, ff = per_body[0]
+        f_imp = f_imp + frame
         cp, cf, ci = c(fp), c(ff), c(f_imp)
         self._loads = {
             "cd": cp[0] + cf[0],
@@ -775,6 +879,19 @@ class VortexMethod(Model):
             "cd_impulse": ci[0],
             "cl_impulse": ci[1],
         }
+        if self.multi:
+            for name, (fpb, ffb) in zip(self.panels.names, per_body, strict=True):
+                cp, cf = c(fpb), c(ffb)
+                self._loads.update(
+                    {
+                        f"{name}_cd": cp[0] + cf[0],
+                        f"{name}_cl": cp[1] + cf[1],
+                        f"{name}_cd_pressure": cp[0],
+                        f"{name}_cd_friction": cf[0],
+                        f"{name}_cl_pressure": cp[1],
+                        f"{name}_cl_friction": cf[1],
+                    }
+                )
 
     def stable_dt(self, t: float) -> float:
         """The nominal step: the diffusion grid is tied to it."""
@@ -798,6 +915,18 @@ class VortexMethod(Model):
             return 0.0
         P = self.panels
         return math.fsum(self.wall.g * P.length) + 2.0 * P.area * self.wall.omega
+
+    def body_circulations(self) -> np.ndarray:
+        r"""Circulation :math:`\sum_{k\in b} g_k\Delta s_k + 2A_b\Omega` of every body.
+
+        Kelvin's condition per body makes it minus :attr:`kelvin` (what each body
+        has released) to round-off.
+        """
+        if self.panels is None or self.wall is None:
+            return np.zeros(len(self.bodies))
+        if not self.multi:
+            return np.array([self.body_circulation()])
+        return self.panels.circulations(self.wall.g)
 
     def diagnostics(self, t: float) -> dict[str, float]:
         """Vortex count, total circulation, loads by both routes, moments."""
@@ -824,6 +953,12 @@ class VortexMethod(Model):
             "centroid_pos_x": math.fsum(g[pos] * x[pos, 0]) / gp if gp > 0 else math.nan,
             "centroid_pos_y": math.fsum(g[pos] * x[pos, 1]) / gp if gp > 0 else math.nan,
         }
+        if self.multi:
+            for name, cb, rb in zip(
+                self.panels.names, self.body_circulations(), self.kelvin, strict=True
+            ):
+                row[f"{name}_circulation"] = float(cb)
+                row[f"{name}_released"] = float(rb)
         if self.probes is not None:
             for k, u in enumerate(self.probe_velocity(t)):
                 row[f"probe{k}_u"], row[f"probe{k}_v"] = float(u[0]), float(u[1])
@@ -842,9 +977,17 @@ class VortexMethod(Model):
         return u
 
     def wall_data(self) -> dict[str, np.ndarray] | None:
-        """Wall arrays: midpoints, angle, bound sheet, last released sheet, Cp, vorticity."""
+        """Wall arrays: midpoints, angle, bound sheet, last released sheet, Cp, vorticity.
+
+        With several bodies the arrays run over all panels, body after body, with
+        ``body`` the body index of each panel; the angle and :math:`C_p` are
+        those of each body on its own (about its centre, the front of each body
+        at :math:`C_p = 1`).
+        """
         if self.panels is None:
             return None
+        if self.multi:
+            return self._wall_data_bodies()
         P = self.panels
         p = getattr(self, "_p", None)
         if p is None or not math.isfinite(self.speed):
@@ -859,6 +1002,27 @@ class VortexMethod(Model):
             "gamma": np.array(self.sheet),
             "cp": cp,
             "omega": np.array(self.omega_wall),
+        }
+
+    def _wall_data_bodies(self) -> dict[str, np.ndarray]:
+        p = getattr(self, "_p", None)
+        theta, cp = [], []
+        for P, sl in zip(self.bodies, self._slices, strict=True):
+            if p is None or not math.isfinite(self.speed):
+                theta.append(np.mod(np.arctan2(*(P.midpoint - P.center).T[::-1]), 2 * math.pi))
+                cp.append(np.full(P.n, math.nan))
+            else:
+                th, c = loads.pressure_coefficient(P, p[sl], self.rho, self.speed, self.u_inf)
+                theta.append(th)
+                cp.append(c)
+        return {
+            "x": self.panels.midpoint.copy(),
+            "theta": np.concatenate(theta),
+            "g": self.wall.g.copy(),
+            "gamma": np.array(self.sheet),
+            "cp": np.concatenate(cp),
+            "omega": np.array(self.omega_wall),
+            "body": self.panels.body.copy(),
         }
 
     def fields(self, groups: dict, t: float, points: np.ndarray) -> dict[str, np.ndarray]:
@@ -906,7 +1070,9 @@ class VortexMethod(Model):
         out = {k: np.array(v, copy=True) for k, v in st.items()}
         out["scalars"] = np.array([sc[k] for k in _SCALARS])
         out["next_id"] = np.array([self.next_id], dtype=np.int64)
-        out["loads"] = np.array([self._loads[k] for k in _LOAD_COLUMNS])
+        out["loads"] = np.array([self._loads[k] for k in self._load_columns])
+        if self.multi:
+            out["released_bodies"] = np.array(self.released_bodies)
         if self.panels is not None:
             w = self.wall
             out["wall"] = np.stack([w.g, w.u_wall_t, w.u_inf_t, w.u_body_t])
@@ -920,7 +1086,9 @@ class VortexMethod(Model):
         self.state = {k: np.array(data[k], copy=True) for k in ("x", "gamma", "id", "area")}
         self.sc = dict(zip(_SCALARS, (float(v) for v in data["scalars"]), strict=True))
         self.next_id = int(np.asarray(data["next_id"])[0])
-        self._loads = dict(zip(_LOAD_COLUMNS, (float(v) for v in data["loads"]), strict=True))
+        self._loads = dict(zip(self._load_columns, (float(v) for v in data["loads"]), strict=True))
+        if self.multi:
+            self.released_bodies = np.array(data["released_bodies"], dtype=np.float64)
         if self.panels is not None:
             w = np.asarray(data["wall"])
             self.wall = WallSolution(
@@ -946,6 +1114,8 @@ _LOAD_COLUMNS = (
     "cd_impulse",
     "cl_impulse",
 )
+# per body (prefixed by the body's name) with several bodies: the wall-stress route only
+_BODY_COLUMNS = ("cd", "cl", "cd_pressure", "cd_friction", "cl_pressure", "cl_friction")
 
 
 # ---- input checks ---------------------------------------------------------------------
