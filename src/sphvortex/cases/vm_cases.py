@@ -733,7 +733,8 @@ class CylinderPair(Case):
             if exc.parameter != "panels":
                 raise
             # the bands of the Stokes step overlap: the user's knob is the gap (or dt)
-            raise ConfigError("gap", f"{exc} (raise --gap or lower --dt)") from None
+            msg = str(exc).split(": ", 1)[-1]
+            raise ConfigError("gap", f"{msg} (raise --gap or lower --dt)") from None
 
     def summary(self, run):
         cfg = run.config
