@@ -175,3 +175,19 @@ def test_restart_of_a_two_body_run_is_bit_identical():
     b.step(t, b.dt, 1)
     assert np.array_equal(a.state["x"], b.state["x"])
     assert a.diagnostics(t) == b.diagnostics(t)
+
+
+def test_random_walk_with_two_bodies_keeps_kelvin_per_body():
+    # the random walk releases each body's sheet (reflecting walkers out of every body) and
+    # the coupled BIE keeps each body's circulation at minus its release
+    m = _pair(diffusion="random-walk", diffusion_options={"per_panel": 2})
+    t = 0.0
+    for s in range(2):
+        m.step(t, m.dt, s)
+        t += m.dt
+        d = m.diagnostics(t)
+        assert abs(d["circulation"]) < 1e-13
+        for b in ("body0", "body1"):
+            assert abs(d[f"{b}_circulation"] + d[f"{b}_released"]) < 1e-13
+    # two releases of two walkers per panel of both bodies
+    assert len(m.state["x"]) == 2 * 2 * m.panels.n

@@ -651,11 +651,13 @@ class CylinderPair(Case):
     :math:`g` is the surface gap (``--gap``). The vortex method solves both
     bodies together (one coupled BIE, a Kelvin condition per body, a
     body-fitted band per body; see :mod:`sphvortex.vortex.scheme`). The gap must
-    exceed the two body-fitted bands (about :math:`2\times 9.3\sqrt{\nu\Delta
-    t}`, 0.89 D at Re = 100 and :math:`\Delta t = 0.05`); a smaller gap needs a
-    smaller ``--dt``. ``--kick`` moves both bodies across the stream for
+    exceed the depths of the two body-fitted bands, each about
+    :math:`18.5\sqrt{\nu\Delta t}` (0.44 D at Re = 100 and :math:`\Delta t = 0.05`,
+    so the gap must exceed 0.89 D there); a smaller gap needs a smaller
+    ``--dt``. ``--kick`` moves both bodies across the stream for
     ``--kick-duration`` from ``--kick-start`` (the paper's symmetry breaking),
-    none by default.
+    none by default. Side by side at :math:`g = 1.5\,D` the mirror-symmetric
+    (anti-phase) shedding develops without a kick (docs/validation.md).
 
     Diagnostics: per body ``body0_cd``, ``body0_cl`` ... (wall-stress route; body
     0 is the upper or the upstream cylinder), their sums in ``cd``, ``cl``, and
@@ -670,7 +672,7 @@ class CylinderPair(Case):
 
     name = "cylinder-pair"
     description = "Two cylinders side by side or in tandem: per-body loads, Kelvin per body."
-    runtime = "~4 min at the defaults (400 steps); 10 s for 20 steps"
+    runtime = "~6 min CPU on 1 core at the defaults (400 steps, 78k vortices at the end)"
     time_unit = "D/U"
     methods = ("vm",)
     schemes = {"vm": ("viscous",)}
