@@ -122,17 +122,47 @@ def test_symmetric_pair_has_mirror_symmetric_loads():
         np.testing.assert_allclose(d["cd"], d["body0_cd"] + d["body1_cd"], rtol=1e-14)
 
 
-def test_overlapping_bands_are_rejected():
-    # at Re = 100, dt = 0.05 each band is 0.44 D deep: a gap of 0.5 D makes them overlap
+def test_a_band_reaching_the_other_body_is_rejected():
+    # at Re = 100, dt = 0.05 each band is 0.443 D deep: a gap of 0.4 D lets it reach the other
+    # body, 0.45 D does not
     with pytest.raises(ConfigError) as e:
-        _pair(half_spacing=0.75)
-    assert e.value.parameter == "panels" and "overlap" in str(e.value)
+        _pair(half_spacing=0.7)
+    assert e.value.parameter == "panels" and "reaches the other body" in str(e.value)
+    _pair(half_spacing=0.725)
     with pytest.raises(ConfigError) as e:
         BodySet([Panels.circle(0.5, 32), Panels.circle(0.5, 32, center=(0.8, 0.0))])
     assert e.value.parameter == "panels"
     with pytest.raises(ConfigError) as e:
         _pair(perturbation="rotation", perturbation_amplitude=1.0)
     assert e.value.parameter == "perturbation"
+
+
+def test_overlapping_bands_conserve_and_keep_the_mirror_symmetry():
+    # a gap of 0.5 D: the two 0.443 D bands overlap in the gap (both have nodes there), each
+    # band still ends outside the other body; Kelvin in total and per body to round-off, and
+    # the mirror symmetry of the loads as for separate bands (measured 3e-15)
+    m = _pair(half_spacing=0.75, diffusion_options={"drop_tol": 1e-6})
+    grids = [m.diffusion.body_grid(P) for P in m.bodies]
+    reach = [np.min(m.bodies[1 - b].nearest(grids[b].x)[1]) for b in (0, 1)]
+    assert 0.0 < min(reach) < grids[0].depth
+    t = 0.0
+    for s in range(3):
+        m.step(t, m.dt, s)
+        t += m.dt
+        d = m.diagnostics(t)
+        assert abs(d["circulation"]) < 1e-13
+        for b in ("body0", "body1"):
+            assert abs(d[f"{b}_circulation"] + d[f"{b}_released"]) < 1e-13
+        scale = abs(d["body0_cd"])
+        assert abs(d["body0_cd"] - d["body1_cd"]) < 1e-10 * scale
+        assert abs(d["body0_cl"] + d["body1_cl"]) < 1e-10 * scale
+    # teeth: in the overlap both bands carry vorticity (band b's nodes within the other
+    # body's band depth hold circulation)
+    res = m.diffusion.diffuse(m.state["x"], m.state["gamma"], panels=m.panels)
+    for b in (0, 1):
+        on = res.owner == b
+        over = m.bodies[1 - b].nearest(res.x[on])[1] < grids[1 - b].depth
+        assert np.sum(np.abs(res.gamma[on][over])) > 1e-6
 
 
 def test_diffusion_owner_is_the_nearest_body():

@@ -651,10 +651,9 @@ class CylinderPair(Case):
     :math:`g` is the surface gap (``--gap``). The vortex method solves both
     bodies together (one coupled BIE, a Kelvin condition per body, a
     body-fitted band per body; see :mod:`sphvortex.vortex.scheme`). The gap must
-    exceed the depths of the two body-fitted bands, each about
-    :math:`18.5\sqrt{\nu\Delta t}` (0.44 D at Re = 100 and :math:`\Delta t = 0.05`,
-    so the gap must exceed 0.89 D there); a smaller gap needs a smaller
-    ``--dt``. ``--kick`` moves both bodies across the stream for
+    exceed the depth of the body-fitted bands, about :math:`18.5\sqrt{\nu\Delta t}`
+    (0.44 D at Re = 100 and :math:`\Delta t = 0.05`); a smaller gap needs a
+    smaller ``--dt``. ``--kick`` moves both bodies across the stream for
     ``--kick-duration`` from ``--kick-start`` (the paper's symmetry breaking),
     none by default. Side by side at :math:`g = 1.5\,D` the mirror-symmetric
     (anti-phase) shedding develops without a kick (docs/validation.md).
@@ -734,7 +733,8 @@ class CylinderPair(Case):
         except ConfigError as exc:
             if exc.parameter != "panels":
                 raise
-            # the bands of the Stokes step overlap: the user's knob is the gap (or dt)
+            # a band of the Stokes step reaches the other body: the user's knob is the gap
+            # (or dt)
             msg = str(exc).split(": ", 1)[-1]
             raise ConfigError("gap", f"{msg} (raise --gap or lower --dt)") from None
 

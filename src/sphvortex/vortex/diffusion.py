@@ -45,16 +45,28 @@ Grids and the overlap rule
 * **Several bodies** (a :class:`~sphvortex.vortex.panels.BodySet`): every
   body has its own body-fitted band, and a particle is owned by the band of
   the body nearest to it if its distance to that body is below
-  :math:`d_{\text{own}}`, else by the Cartesian grid; a particle inside a
-  body is reflected across that body's wall. Overlapping bands are rejected:
-  the gap between any two contours must exceed the sum of their band depths
-  (:meth:`LambOseenGrid.check_bodies`, a :class:`~sphvortex.errors.ConfigError`
-  on ``panels``), so that no band node lies in another body or its band, a
-  particle is within :math:`d_{\text{own}}` of at most one body, and the
-  single-body argument above holds for each body unchanged: every particle's
-  circulation goes once onto one grid, and the total is conserved to
-  round-off. Each body's sheet is released onto its own band and reported per
-  body (:attr:`DiffusionReport.released_bodies`).
+  :math:`d_{\text{own}}` (ties go to the lower body index), else by the
+  Cartesian grid; a particle inside a body is reflected across that body's
+  wall. So a particle belongs to at most one band even where two bands
+  overlap. Overlapping bands are handled as long as no band reaches another
+  body: the gap between two contours must exceed the deeper of their bands,
+  :math:`\text{gap} > D = J\Delta n \ge d_{\text{own}} + r_c`; a smaller gap is
+  rejected (:meth:`LambOseenGrid.check_bodies`, a
+  :class:`~sphvortex.errors.ConfigError` on ``panels``). Then the single-body
+  argument holds for each body: a particle owned by body :math:`a` has
+  :math:`d_b \ge \text{gap} - d_a > D - d_{\text{own}} \ge r_c` from every other
+  body :math:`b`, so its kernel (radius :math:`r_c`) and its image across
+  :math:`a`'s wall see no other wall, and no node of :math:`a`'s band lies
+  inside :math:`b`. Where the bands overlap (:math:`D < \text{gap} < 2D`) both
+  bands have nodes, each receiving only from its own particles: two
+  interleaved lattices represent the vorticity there, the circulation of
+  every particle still goes once onto one grid, and the total is conserved to
+  round-off. (A node of :math:`a`'s band near :math:`b`'s wall gets only the
+  kernel tails of particles at least :math:`r_c` away, :math:`e^{-s_c}` of
+  their weight, so :math:`b`'s wall vorticity, taken from its own first
+  layers, misses nothing above the cut-off tolerance.) Each body's sheet is
+  released onto its own band and reported per body
+  (:attr:`DiffusionReport.released_bodies`).
 * **Normalisation**: each particle's weights :math:`A_i[G(x_i - x_p) +
   G(x_i - x_p^*)]` are divided by their sum, so circulation is conserved to
   round-off (the per-particle sums are formed before the nodes gather them,
@@ -763,27 +775,29 @@ class LambOseenGrid(DiffusionScheme):
         return g
 
     def check_bodies(self, bodies: BodySet) -> None:
-        r"""Reject a body set whose body-fitted bands overlap.
+        r"""Reject a body set in which a body-fitted band reaches another body.
 
-        Bodies :math:`a, b` need a gap larger than the sum of their band depths
-        :math:`J\Delta n \ge d_{\text{own}} + r_c`; otherwise a
-        :class:`~sphvortex.errors.ConfigError` on ``panels`` names the pair and
-        the smallest admissible gap. A smaller diffusion step (or viscosity)
-        makes the bands thinner.
+        Bodies :math:`a, b` need a gap larger than the deeper of their bands,
+        :math:`\max(D_a, D_b)` with :math:`D = J\Delta n \ge d_{\text{own}} + r_c`
+        (see the module docstring for why this is enough, and what happens where
+        the bands overlap); otherwise a :class:`~sphvortex.errors.ConfigError` on
+        ``panels`` names the pair and the smallest admissible gap. A smaller
+        diffusion step (or viscosity) makes the bands thinner.
         """
         if not isinstance(bodies, BodySet) or bodies.count < 2:
             return
         depth = [self.body_grid(P).depth for P in bodies.bodies]
         for a in range(bodies.count):
             for b in range(a + 1, bodies.count):
-                need = depth[a] + depth[b]
+                need = max(depth[a], depth[b])
                 gap = bodies.gap(a, b)
                 if gap <= need:
                     raise ConfigError(
                         "panels",
-                        f"bodies {a} and {b} are {gap:.4g} apart and their body-fitted bands "
-                        f"({depth[a]:.4g}, {depth[b]:.4g} deep) overlap; allowed: a gap above "
-                        f"{need:.4g} (or a smaller diffusion step dt, which thins the bands)",
+                        f"bodies {a} and {b} are {gap:.4g} apart and a body-fitted band "
+                        f"({depth[a]:.4g}, {depth[b]:.4g} deep) reaches the other body; allowed: "
+                        f"a gap above {need:.4g} (or a smaller diffusion step dt, which thins "
+                        "the bands)",
                     )
 
     def classify(self, x, panels: Panels):

@@ -101,7 +101,8 @@ same relative stream :math:`U_r(t)`. Every substep handles all of them:
 2. (3-16): each body's sheet is the slip on its panels.
 3. (3-17): a body-fitted band per body with its image, the Cartesian grid
    elsewhere; a particle belongs to the band of its nearest body or to the
-   Cartesian grid, and overlapping bands are rejected (a
+   Cartesian grid; bands may overlap, but a band that reaches another body
+   (gap below the band depth) is rejected (a
    :class:`~sphvortex.errors.ConfigError` on ``panels``; see
    :mod:`sphvortex.vortex.diffusion`).
 4. (3-18): the vortices move in the field of all sheets.
