@@ -30,7 +30,7 @@ def _tank(nx=NX, scheme="delta", nu=0.01, walls=None, u=None, **kw):
     return schemes[scheme](fluid, Domain([-1.0, -1.0], [2.0, 3.0]), "rk4", walls=walls, **params)
 
 
-def _channel(nx=NX, top=None, slip="no-slip", u=None, p=None, **kw):
+def _channel(nx=NX, top=None, slip="no-slip", u=None, p=None, scheme="delta", **kw):
     """Periodic-in-x channel 0 < y < 1 between two slab walls."""
     lat = box_lattice([0.0, 0.0], [1.0, 1.0], 1.0 / nx)
     fluid = Particles(lat.x, lat.volume, u=u(lat.x) if u else None, p=p)
@@ -40,7 +40,7 @@ def _channel(nx=NX, top=None, slip="no-slip", u=None, p=None, **kw):
     ]
     params = {"c0": 10.0, "nu": 0.1, **kw}
     dom = Domain([0.0, -1.0], [1.0, 2.0], periodic=(True, False))
-    return schemes["delta"](fluid, dom, "rk4", walls=walls, **params)
+    return schemes[scheme](fluid, dom, "rk4", walls=walls, **params)
 
 
 def _ghost_values(model, t=0.0):
@@ -236,6 +236,23 @@ def test_wall_results_do_not_depend_on_thread_count():
     for key in ("x", "u", "rho"):
         np.testing.assert_array_equal(out[0][0][key], out[1][0][key], err_msg=key)
     assert out[0][1]["top_fx"] == out[1][1]["top_fx"]
+
+
+@pytest.mark.parametrize("scheme", sorted(schemes))
+def test_pair_cache_off_gives_the_same_bits_with_walls(scheme):
+    # above pair_cache_max the momentum and load passes recompute the kernel
+    # factors (the 1 KB/particle memory target): same expression, same bits
+    out = []
+    for cache_max in (10**9, 0):
+        model = _channel(top=(1.0, 0.0), gravity=[0.1, 0.0], scheme=scheme,
+                         pair_cache_max=cache_max)  # fmt: skip
+        for k in range(3):
+            model.step(k * 2e-3, 2e-3, k)
+        out.append((model.state, model.diagnostics(6e-3)))
+    for key in ("x", "u", "rho"):
+        np.testing.assert_array_equal(out[0][0][key], out[1][0][key], err_msg=key)
+    for key in ("top_fx", "top_fy", "bottom_fx", "top_fx_viscous"):
+        assert out[0][1][key] == out[1][1][key], key
 
 
 def test_symplectic_integrator_with_walls():

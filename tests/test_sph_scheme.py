@@ -176,6 +176,14 @@ def test_results_do_not_depend_on_thread_count_or_skin():
             np.testing.assert_array_equal(out[0][key], other[key], err_msg=key)
 
 
+@pytest.mark.parametrize("scheme", sorted(schemes))
+def test_pair_cache_off_gives_the_same_bits(scheme):
+    cached = _run(_model(scheme, pair_cache_max=10**9), 3, dt=3e-3).state
+    lean = _run(_model(scheme, pair_cache_max=0), 3, dt=3e-3).state
+    for key in ("x", "u", "rho"):
+        np.testing.assert_array_equal(cached[key], lean[key], err_msg=key)
+
+
 @pytest.mark.parametrize("integrator", ["rk4", "verlet"])
 def test_restart_continues_bit_for_bit(integrator):
     ref = _run(_model("delta-plus", integrator, reorder_every=3), 4, dt=3e-3)

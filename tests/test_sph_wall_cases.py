@@ -123,6 +123,8 @@ def test_dam_break_front(tmp_path):
         ("dam-break", {"slip": "sticky"}, "slip"),
         ("poiseuille", {"scheme": "nope"}, "scheme"),
         ("cavity", {"lattice": "tri"}, "lattice"),
+        ("moving-cylinder", {"nr": 2}, "nr"),
+        ("moving-cylinder", {"slip": "sticky"}, "slip"),
     ],
 )
 def test_bad_case_parameters(case, params, parameter, tmp_path):
@@ -164,3 +166,35 @@ def test_added_mass_coefficient_of_a_confined_circle():
     with pytest.raises(ConfigError) as info:
         added_mass_coefficient(1.0, (0.0, 0.0), (-1.0, -0.75), (1.0, 0.75))
     assert info.value.parameter == "radius"
+
+
+def test_smooth_acceleration_law_integrates_consistently():
+    from sphvortex.cases.sph_bodies import smooth_acceleration
+
+    m = smooth_acceleration(1.5, 0.25)
+    t = np.linspace(0.0, 0.6, 6001)
+    a = np.array([m.acceleration(s)[0] for s in t])
+    v = np.array([m.velocity(s)[0] for s in t])
+    x = np.array([m.displacement(s)[0] for s in t])
+    # V and X are the integrals of a (trapezoid error ~ dt^2 a'' ~ 1e-7 here)
+    vi = np.concatenate([[0.0], np.cumsum(0.5 * (a[1:] + a[:-1]) * np.diff(t))])
+    xi = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    np.testing.assert_allclose(v, vi, atol=1e-7)
+    np.testing.assert_allclose(x, xi, atol=1e-7)
+    assert a[0] == 0.0 and m.acceleration(0.3)[0] == 1.5
+
+
+def test_moving_cylinder_force_is_the_confined_added_mass(tmp_path):
+    # measured (docs/validation.md): impulse route 0.966 / 1.005 / 0.999 of the potential
+    # value C_a = 1.2028 at R/dx = 4 / 8 / 16, instantaneous force 0.947 / 1.001 / 1.022
+    # (the start-up's sound waves ride on it); R/dx = 8 here
+    from sphvortex.cases.sph_bodies import MovingCylinder
+
+    case = MovingCylinder()
+    figs, _ = _figures(case, tmp_path, nr=8)
+    assert figs["added_mass_ratio_impulse"].value == pytest.approx(1.0, abs=0.015)
+    assert figs["added_mass_ratio"].value == pytest.approx(1.0, abs=0.03)
+    assert figs["added_mass_ratio_pressure"].value == pytest.approx(1.0, abs=0.03)
+    # free-slip: the viscous part of (3-9) stays negligible
+    assert abs(figs["added_mass_ratio"].value - figs["added_mass_ratio_pressure"].value) < 0.01
+    assert all(f.passed for f in figs.values())

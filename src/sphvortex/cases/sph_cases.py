@@ -769,20 +769,22 @@ def _line_values(f, points, nx):
 
 @cases.register()
 class Cavity(Case):
-    r"""Lid-driven square cavity at :math:`Re = UL/\nu = 100` against Ghia, Ghia & Shin (1982).
+    r"""Lid-driven square cavity, :math:`Re = UL/\nu` = 100 or 1000, against Ghia et al. (1982).
 
     Unit cavity, lid :math:`u = U` along :math:`y = L` (a sliding ghost-particle
     wall), no-slip elsewhere, from rest. The figures are the largest
     deviations of :math:`u(0.5, y)` and :math:`v(x, 0.5)` (first-order MLS
     interpolation of the particles) from Ghia's Tables I and II, in units
     of :math:`U`, at the final time (the flow is steady by
-    :math:`t \approx 15\,L/U`; their interior points only, the wall values
-    being imposed).
+    :math:`t \approx 15\,L/U` at Re = 100 and about :math:`50\,L/U` at
+    Re = 1000; their interior points only, the wall values being imposed).
+    Ghia's tables exist for Re = 100 and 1000 here; at any other Re the
+    figures are reported as not applicable (NaN).
     """
 
     name = "cavity"
     description = (
-        "Lid-driven cavity at Re = 100 with ghost-particle walls and a sliding lid (SPH): "
+        "Lid-driven cavity at Re = 100 or 1000 with ghost-particle walls and a sliding lid (SPH): "
         "centreline profiles vs Ghia, Ghia & Shin (1982)."
     )
     runtime = "~1 min at nx=20, ~15 min at nx=30 (one thread of the loaded test machine)"
@@ -792,7 +794,9 @@ class Cavity(Case):
     schemes = {"sph": lambda: ("delta-plus", *sorted(n for n in schemes if n != "delta-plus"))}
     params = (
         Param("nx", 30, "particles per side", int, low=12, high=2000),
-        Param("re", 100.0, "Reynolds number U L / nu (Ghia's table: 100)", float, 1.0, 1000.0),
+        Param(
+            "re", 100.0, "Reynolds number U L / nu (Ghia's tables: 100, 1000)", float, 1.0, 1000.0
+        ),
         Param("mach", 0.1, "U / c0", float, 0.0, 0.5, low_open=True),
         Param("lattice", "hex", "initial lattice (ghosts continue it)", str, choices=KINDS),
     )
@@ -832,12 +836,15 @@ class Cavity(Case):
             **params,
         )
 
-    def profiles(self, f, nx):
+    #: Reynolds numbers with a shipped Ghia table
+    tables = (100, 1000)
+
+    def profiles(self, f, nx, re=100):
         """Ghia's points and the SPH ``u(0.5, y)``, ``v(x, 0.5)`` there (interior points)."""
         from .. import data
 
-        gu = data.columns("ghia_re100_u.csv")
-        gv = data.columns("ghia_re100_v.csv")
+        gu = data.columns(f"ghia_re{re}_u.csv")
+        gv = data.columns(f"ghia_re{re}_v.csv")
         iu = (gu["y"] > 0.0) & (gu["y"] < 1.0)
         iv = (gv["x"] > 0.0) & (gv["x"] < 1.0)
         pu = np.column_stack([np.full(iu.sum(), 0.5), gu["y"][iu]])
@@ -849,15 +856,17 @@ class Cavity(Case):
     def summary(self, run):
         cfg = run.config
         t, f = _snapshots(run)[-1]
-        (_, ug, us), (_, vg, vs) = self.profiles(f, int(cfg["nx"]))
-        src = f"Ghia, Ghia & Shin (1982) Re = 100, Table %s, at t = {t:.3g}"
+        re = float(cfg["re"])
+        table = int(re) if re in self.tables else 100
+        (_, ug, us), (_, vg, vs) = self.profiles(f, int(cfg["nx"]), table)
+        src = f"Ghia, Ghia & Shin (1982) Re = {table}, Table %s, at t = {t:.3g}"
         figs = [
             Figure("u_centreline_error", float(np.max(np.abs(us - ug))), 0.0, self.tol,
                    source=src % "I (u on x = 0.5)"),
             Figure("v_centreline_error", float(np.max(np.abs(vs - vg))), 0.0, self.tol,
                    source=src % "II (v on y = 0.5)"),
         ]  # fmt: skip
-        if float(cfg["re"]) != 100.0:
+        if re not in self.tables:
             for fig in figs:
                 fig.source += f" (the run has Re = {cfg['re']:g}: reference does not apply)"
                 fig.value = float("nan")

@@ -247,10 +247,10 @@ def density_gradient(
         Output gradient.
     ok : ndarray of bool, shape (n_targets,)
         Output: True where the renormalization was applied.
-    facs : ndarray, shape (nnz,)
-        Output: :math:`(dW/dr)/r` of every candidate pair, 0 for pairs outside
-        the support and the self pair, for :func:`continuity_momentum` to
-        reuse at the same positions.
+    facs : ndarray, shape (nnz,) or (0,)
+        Output, if not empty: :math:`(dW/dr)/r` of every candidate pair, 0 for
+        pairs outside the support and the self pair, for
+        :func:`continuity_momentum` to reuse at the same positions.
     w_dx, big_r, n_exp, shift
         If ``shift`` has ``n_targets`` rows, the shifting sum of
         :func:`shift_sum` is accumulated into it in the same pass (it needs
@@ -260,6 +260,7 @@ def density_gradient(
     inv = sigma / h**dim
     c = sigma / h ** (dim + 2)
     with_shift = shift.shape[0] > 0
+    keep = facs.shape[0] > 0
     for i in nb.prange(xt.shape[0]):
         rhoi = rhot[i]
         s0 = 0.0
@@ -279,10 +280,12 @@ def density_gradient(
             d0, d1, d2 = _sep(xt, i, xs, j, dim, period)
             r2 = d0 * d0 + d1 * d1 + d2 * d2
             if r2 >= rc2 or r2 == 0.0:
-                facs[k] = 0.0
+                if keep:
+                    facs[k] = 0.0
                 continue
             wij, fac = _pair(kcode, r2, h, inv, c)
-            facs[k] = fac
+            if keep:
+                facs[k] = fac
             # gradwij V_j = fac V_j xij
             fac *= vs[j]
             if with_shift:
@@ -549,6 +552,7 @@ def density_gradient_2d(
     inv = sigma / h**2
     c = sigma / h**4
     with_shift = shift.shape[0] > 0
+    keep = facs.shape[0] > 0
     p0 = period[0]
     p1 = period[1]
     for i in nb.prange(xt.shape[0]):
@@ -568,10 +572,12 @@ def density_gradient_2d(
             d1 = _wrap1(xi1 - xs[j, 1], p1)
             r2 = d0 * d0 + d1 * d1
             if r2 >= rc2 or r2 == 0.0:
-                facs[k] = 0.0
+                if keep:
+                    facs[k] = 0.0
                 continue
             wij, fac = _pair(kcode, r2, h, inv, c)
-            facs[k] = fac
+            if keep:
+                facs[k] = fac
             fac *= vs[j]
             if with_shift:
                 b = (1.0 + big_r * (wij / w_dx) ** n_exp) * fac

@@ -283,6 +283,14 @@ class WCSPH(Model):
         ),
         Param("dt_visc", 0.125, "viscous time step coefficient", float, 0.0, low_open=True),
         Param("dt_force", 0.25, "force time step coefficient", float, 0.0, low_open=True),
+        Param(
+            "pair_cache_max",
+            200_000,
+            "keep the kernel factor of every candidate pair for the second pass up to this "
+            "many fluid particles (8 B per pair, ~750 B per particle; results are identical)",
+            int,
+            0,
+        ),
     )
     parameters = {p.name: p.default for p in _params}
 
@@ -384,6 +392,21 @@ class WCSPH(Model):
         # shape function as an argument, see core.kernels.SHAPES)
         self._w_dx = float(eq.kernel_value(self._kcode, self.kernel.sigma, self.h, dim, self.dx))
 
+    def _pair_factors(self, nnz: int, n: int) -> np.ndarray:
+        """Buffer for the gradient pass's per-pair kernel factors, or empty (recompute them).
+
+        Caching saves the second pass its kernel evaluations but costs about
+        as much memory as the neighbour list itself, so above
+        ``pair_cache_max`` particles the momentum pass recomputes them (same
+        expression, same bits).
+        """
+        if n > self.params["pair_cache_max"]:
+            self._facs = np.empty(0)
+            return _NO_FACS
+        if self._facs.shape[0] < nnz:
+            self._facs = np.empty(nnz + nnz // 8)
+        return self._facs[:nnz]
+
     # ---- physics -------------------------------------------------------
     def _pressure_terms(self, rho):
         p = self.eos.pressure(rho)
@@ -433,9 +456,7 @@ class WCSPH(Model):
             if self._grad.shape != x.shape:
                 self._grad = np.zeros_like(x)
                 self._ok = np.ones(n, dtype=np.bool_)
-            if self._facs.shape[0] < indices.shape[0]:
-                self._facs = np.empty(indices.shape[0] + indices.shape[0] // 8)
-            facs = self._facs[: indices.shape[0]]
+            facs = self._pair_factors(indices.shape[0], n)
             # the step's own state: per-step sums ride along in the same pass
             shift = self._shift_target(n, dim) if state is self.state else np.empty((0, dim))
             self._loops[0](
@@ -468,9 +489,7 @@ class WCSPH(Model):
             self._grad = np.zeros_like(x)
             self._ok = np.ones(n, dtype=np.bool_)
         if self._delta != 0.0:
-            if self._facs.shape[0] < indices.shape[0]:
-                self._facs = np.empty(indices.shape[0] + indices.shape[0] // 8)
-            facs = self._facs[: indices.shape[0]]
+            facs = self._pair_factors(indices.shape[0], n)
             shift = self._shift_target(n, dim) if state is self.state else np.empty((0, dim))
             self._loops[0](
                 kc, sigma, h, rc2, x, rho, src["x"], src["rho"], src["m"] / src["rho"], offsets,
