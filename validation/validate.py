@@ -5,6 +5,7 @@ Usage::
     python validation/validate.py meanfield             # every run of one group
     python validation/validate.py meanfield --dry-run   # print the commands only
     python validation/validate.py vm                    # the vortex method (about 2 h)
+    python validation/validate.py sph                   # SPH (about 1 h)
 
 Each entry below is one ``sphvortex run`` command line; the script runs it,
 then prints the command, the wall time and the case's figures of merit
@@ -44,6 +45,20 @@ RUNS = {
         "cylinder --re 100 --threads 1",
         "cylinder --re 140 --threads 1",
         "cylinder --re 200 --threads 1",
+    ],
+    # SPH at the sizes quoted in docs/validation.md (about 1 h in all on 2 cores)
+    "sph": [
+        "taylor-green --nx 100 --scheme delta-plus",
+        "taylor-green --nx 100 --scheme delta",
+        "taylor-green --nx 100 --scheme plain",
+        "hydrostatic --nx 20",
+        "poiseuille --nx 20 --tf 6",
+        "couette --nx 20 --tf 6",
+        "dam-break --nx 20",
+        "cavity --nx 30",
+        "cavity --re 1000 --nx 60 --tf 40 --output-dt 5",
+        "moving-cylinder --nr 16",
+        "sph-packing",
     ],
 }
 
