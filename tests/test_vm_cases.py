@@ -66,6 +66,26 @@ _RESTART = {
 }
 
 
+def test_koumoutsakos_leonard_deviation_measures_the_drag_history():
+    from sphvortex import data
+
+    case = ImpulsiveCylinder()
+    ref = data.columns("kl1995_cylinder_re550_cd.csv")
+    # the reference's own curve (T = Ut/R, t in D/U) deviates by 0, 10 % more by 0.1
+    t = 0.5 * ref["T"]
+    d = {"t": t, "cd": ref["cd"].copy()}
+    mean, worst, n, t_end = case.kl_deviation(d, 550.0)
+    assert mean == pytest.approx(0.0, abs=1e-12) and worst == pytest.approx(0.0, abs=1e-12)
+    assert n == int(np.sum(ref["T"] >= case.kl_from)) and t_end == pytest.approx(ref["T"][-1])
+    d["cd"] = 1.1 * ref["cd"]
+    mean, worst, _, _ = case.kl_deviation(d, 550.0)
+    assert mean == pytest.approx(0.1, rel=1e-9) and worst == pytest.approx(0.1, rel=1e-9)
+    # a short run compares only the points it reached; no table at Re = 1000
+    _, _, n_short, _ = case.kl_deviation({"t": t[t <= 1.0], "cd": ref["cd"][t <= 1.0]}, 550.0)
+    assert n_short == int(np.sum((ref["T"] >= case.kl_from) & (ref["T"] <= 2.0)))
+    assert case.kl_deviation(d, 1000.0) is None
+
+
 def test_restart_is_bit_identical(tmp_path):
     # 6 steps straight vs 3 + restart + 3: the split falls inside the rotation pulse and
     # between two Stokes steps (dt_d = 2 dt), so every piece of the checkpoint matters

@@ -447,6 +447,14 @@ class ImpulsiveCylinder(CylinderFlow):
     :math:`T \in [0.05, 0.2]`, i.e. :math:`t \in [0.025, 0.1]\,D/U`. The
     impulse-route drag (vorticity moments) is compared with the wall-stress
     route over the same window.
+
+    At Re = 550 and 3000 the whole history is also compared with the
+    high-resolution vortex-method results of Koumoutsakos & Leonard (1995,
+    J. Fluid Mech. 296, 1–38; digitised by the Barba group,
+    ``kl1995_cylinder_re*_cd.csv``): the mean and largest relative deviation
+    of :math:`C_d` at their points with :math:`T \ge` ``kl_from`` (= 0.2,
+    past the singular start, where a digitised curve is least precise) up to
+    the end of the run.
     """
 
     name = "impulsive-cylinder"
@@ -467,6 +475,27 @@ class ImpulsiveCylinder(CylinderFlow):
     window = (0.05, 0.2)
     tolerance = 0.10
     impulse_tolerance = 0.05
+    #: Reynolds numbers with Koumoutsakos & Leonard's drag history, the first T compared
+    #: and the bound of the mean relative deviation from it
+    kl_tables = (550, 3000)
+    kl_from = 0.2
+    kl_tolerance = 0.05
+
+    def kl_deviation(self, d: dict, re: float):
+        """``(mean, max, n, T_end)`` of ``|Cd - Cd_KL| / Cd_KL``, or None without a table."""
+        from .. import data
+
+        if re not in self.kl_tables:
+            return None
+        ref = data.columns(f"kl1995_cylinder_re{int(re)}_cd.csv")
+        T_run = 2.0 * np.asarray(d["t"]) * self.U / self.D
+        T_end = float(T_run[-1])
+        sel = (ref["T"] >= self.kl_from) & (ref["T"] <= T_end)
+        if not sel.any():
+            return None
+        cd = np.interp(ref["T"][sel], T_run, np.asarray(d["cd"]))
+        dev = np.abs(cd / ref["cd"][sel] - 1.0)
+        return float(dev.mean()), float(dev.max()), int(sel.sum()), T_end
 
     @staticmethod
     def small_time_cd(re: float, T):
@@ -527,6 +556,23 @@ class ImpulsiveCylinder(CylinderFlow):
                 source="Kelvin: fluid + body + dropped circulation stays 0",
             ),
         ]
+        kl = self.kl_deviation(d, float(cfg["re"]))
+        if kl is not None:
+            mean, worst, n, T_end = kl
+            src = (
+                f"Koumoutsakos & Leonard (1995) Re = {cfg['re']:g}, {n} points with "
+                f"{self.kl_from:g} <= T = Ut/R <= {T_end:.3g}"
+            )
+            figs += [
+                Figure("cd_kl1995_mean_rel_deviation", mean, 0.0, self.kl_tolerance, source=src),
+                Figure(
+                    "cd_kl1995_max_rel_deviation",
+                    worst,
+                    0.0,
+                    2.0 * self.kl_tolerance,
+                    source=src,
+                ),
+            ]
         return figs
 
 
