@@ -293,8 +293,9 @@ class VortexMethod(Model):
     fmm_tol : float
         Relative tolerance of the fast Biot–Savart sum, in [1e-14, 1e-2].
     probes : array_like, shape (k, 2), optional
-        Points whose velocity (3-14) is written to the diagnostics every step
-        (columns ``probe{i}_u``, ``probe{i}_v``).
+        Points whose velocity (3-14) and pressure :math:`p - p_\infty`
+        (:mod:`sphvortex.vortex.pressure`) are written to the diagnostics every
+        step (columns ``probe{i}_u``, ``probe{i}_v``, ``probe{i}_p``).
     h : float, optional
         Particle spacing of an inviscid run (sets :math:`\varepsilon`); with
         :math:`\nu > 0` the diffusion grid sets it.
@@ -961,9 +962,83 @@ class VortexMethod(Model):
                 row[f"{name}_circulation"] = float(cb)
                 row[f"{name}_released"] = float(rb)
         if self.probes is not None:
-            for k, u in enumerate(self.probe_velocity(t)):
-                row[f"probe{k}_u"], row[f"probe{k}_v"] = float(u[0]), float(u[1])
+            u = self.probe_velocity(t)
+            p = self.probe_pressure(t, u)
+            for k in range(len(u)):
+                row[f"probe{k}_u"], row[f"probe{k}_v"] = float(u[k, 0]), float(u[k, 1])
+                row[f"probe{k}_p"] = float(p[k])
         return row
+
+    @property
+    def _pressure_solver(self):
+        # the double-layer matrix depends on the shapes only: factorised once
+        s = getattr(self, "_dirichlet", None)
+        if s is None and self.panels is not None:
+            from .pressure import DirichletExterior
+
+            s = self._dirichlet = DirichletExterior(self.panels)
+        return s
+
+    def field_pressure(self, t, points, x, g, wall_g=None, wall_p=None, **kw) -> np.ndarray:
+        r"""Pressure :math:`p - p_\infty` at ``points`` (:func:`.pressure.pressure`).
+
+        The wall data are the wall-stress route's :math:`p_w` (3-21), (3-22) of
+        the state (``wall_p``, per panel, any constant per body; None or NaN: a
+        steady slip wall, as at an impulsive start before the first step); the
+        frame term :math:`\dot U_r(t)` and the body rotation :math:`\Omega(t)`
+        are taken at ``t``. Keywords go to
+        :func:`~sphvortex.vortex.pressure.pressure` (``u_vortices``,
+        ``u_points``, ``tol``, ``method``). NaN inside the bodies.
+        """
+        from . import pressure
+
+        with_body = self.panels is not None and wall_g is not None
+        p, _ = pressure.pressure(
+            points,
+            x,
+            g,
+            self.sigma,
+            self.core,
+            self.panels if with_body else None,
+            wall_g,
+            self.stream_at(t),
+            stream_rate=self.stream_dot_at(t),
+            wall_pressure=wall_p,
+            omega=self.omega_at(t),
+            rho=self.rho,
+            solver=self._pressure_solver if with_body else None,
+            **kw,
+        )
+        return p
+
+    def probe_pressure(self, t: float, u_probes=None) -> np.ndarray:
+        r"""Pressure :math:`p - p_\infty` at the probes for the current state.
+
+        The velocity of every vortex (3-14) is one more fast sum over the
+        particles (the Bernoulli source :math:`B_\omega` needs it); the sums at
+        the probes are direct.
+        """
+        x, g = self.state["x"], self.state["gamma"]
+        uj = np.zeros((0, 2))
+        if len(x):
+            uj = self.stream_at(t) + self._vortex_velocity(x, g)
+            if self.panels is not None and self.wall is not None:
+                uj = uj + self.panels.induced_velocity(x, self.wall, self._sheet_tol)
+        if u_probes is None:
+            u_probes = self.probe_velocity(t)
+        wall = self.wall if self.panels is not None else None
+        return self.field_pressure(
+            t,
+            self.probes,
+            x,
+            g,
+            None if wall is None else wall.g,
+            getattr(self, "_p", None),
+            u_vortices=uj,
+            u_points=u_probes,
+            tol=self.fmm_tol,
+            method="direct",
+        )
 
     def probe_velocity(self, t: float) -> np.ndarray:
         """Velocity (3-14) at the probes for the current state (direct sums: few targets)."""
@@ -1027,11 +1102,14 @@ class VortexMethod(Model):
         }
 
     def fields(self, groups: dict, t: float, points: np.ndarray) -> dict[str, np.ndarray]:
-        r"""Velocity (3-14) and vorticity :math:`\sum_j\Gamma_j\zeta_\varepsilon` at ``points``.
+        r"""Velocity (3-14), vorticity, pressure and :math:`C_p` at ``points``.
 
         From a snapshot's particles and bound sheet (:mod:`sphvortex.vortex.fields`);
         inside a body the velocity is the rigid motion (zero at rest) and the
-        vorticity that of the vortices only.
+        vorticity that of the vortices only. ``p`` is :math:`p - p_\infty` from
+        the Bernoulli function (:mod:`sphvortex.vortex.pressure`), with the
+        snapshot's wall :math:`C_p` (the wall-stress route) as wall data, NaN
+        inside the bodies; ``cp`` is :math:`(p - p_\infty)/(\tfrac12\rho U^2)`.
         """
         from . import fields
 
@@ -1050,7 +1128,19 @@ class VortexMethod(Model):
             self.stream_at(t),
             tol=self.fmm_tol,
         )
-        return {"u": u, "omega": fields.vorticity(points, x, g, self.sigma, self.core)}
+        out = {"u": u, "omega": fields.vorticity(points, x, g, self.sigma, self.core)}
+        wall_p = None
+        if "cp" in wall and math.isfinite(self.speed):
+            # the stored Cp is the wall route's pressure up to a constant, which the field fixes
+            wall_p = 0.5 * self.rho * self.speed**2 * np.asarray(wall["cp"], dtype=np.float64)
+        # fields.velocity leaves out a rotating body's interior vorticity: recomputed then
+        up = u if self.omega_at(t) == 0.0 else None
+        out["p"] = self.field_pressure(
+            t, points, x, g, wall.get("g"), wall_p, u_points=up, tol=self.fmm_tol
+        )
+        if math.isfinite(self.speed):
+            out["cp"] = out["p"] / (0.5 * self.rho * self.speed**2)
+        return out
 
     def snapshot(self) -> dict[str, dict[str, np.ndarray]]:
         st = self.state
