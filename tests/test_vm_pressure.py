@@ -229,3 +229,18 @@ def test_bad_wall_pressure():
     assert exc.value.parameter == "wall_pressure"
     with pytest.raises(ConfigError):
         pr.pressure([[1.0, 0.0]], *NONE, 0.01, panels=P)
+
+
+def test_probe_pressure_switch():
+    from sphvortex.vortex.scheme import VortexMethod
+
+    P = Panels.circle(0.5, 32)
+    kw = {"nu": 0.01, "dt": 0.05, "panels": P, "probes": [[1.0, 0.0]]}
+    with pytest.raises(ConfigError) as exc:
+        VortexMethod(probe_pressure="yes", **kw)
+    assert exc.value.parameter == "probe_pressure"
+    assert "probe0_p" not in VortexMethod(probe_pressure=False, **kw).diagnostics(0.0)
+    # before any step: a steady slip wall, i.e. Bernoulli on the potential flow at (1, 0),
+    # where |u| = U (1 - R^2/r^2) = 0.75 (32 panels: 1e-2)
+    row = VortexMethod(**kw).diagnostics(0.0)
+    assert row["probe0_p"] == pytest.approx(0.5 * (1.0 - 0.75**2), abs=1e-2)

@@ -296,6 +296,10 @@ class VortexMethod(Model):
         Points whose velocity (3-14) and pressure :math:`p - p_\infty`
         (:mod:`sphvortex.vortex.pressure`) are written to the diagnostics every
         step (columns ``probe{i}_u``, ``probe{i}_v``, ``probe{i}_p``).
+    probe_pressure : bool
+        Write ``probe{i}_p`` (default); it costs one more fast sum over the
+        vortices per step (their velocity enters the Bernoulli source), about
+        30 % of a step at 17k vortices (one thread).
     h : float, optional
         Particle spacing of an inviscid run (sets :math:`\varepsilon`); with
         :math:`\nu > 0` the diffusion grid sets it.
@@ -333,6 +337,7 @@ class VortexMethod(Model):
         "fmm_tol": 1e-6,
         "h": None,
         "probes": None,
+        "probe_pressure": True,
         "biot_savart": "auto",
         "wall_quadrature": 4,
         "perturbation": "none",
@@ -409,6 +414,11 @@ class VortexMethod(Model):
             if pr.ndim != 2 or pr.shape[1] != 2 or not np.all(np.isfinite(pr)) or not len(pr):
                 raise ConfigError("probes", "allowed: (x, y) pairs of finite coordinates")
             self.probes = np.ascontiguousarray(pr)
+        if p["probe_pressure"] not in (True, False):
+            raise ConfigError(
+                "probe_pressure", f"got {p['probe_pressure']!r}; allowed: True, False"
+            )
+        self.probe_pressure_on = bool(p["probe_pressure"])
         self.rho = _real("rho", p["rho"])
         self.length = _real("length", p["length"])
         if p["speed"] is None:
@@ -963,10 +973,11 @@ class VortexMethod(Model):
                 row[f"{name}_released"] = float(rb)
         if self.probes is not None:
             u = self.probe_velocity(t)
-            p = self.probe_pressure(t, u)
+            p = self.probe_pressure(t, u) if self.probe_pressure_on else None
             for k in range(len(u)):
                 row[f"probe{k}_u"], row[f"probe{k}_v"] = float(u[k, 0]), float(u[k, 1])
-                row[f"probe{k}_p"] = float(p[k])
+                if p is not None:
+                    row[f"probe{k}_p"] = float(p[k])
         return row
 
     @property
@@ -1016,7 +1027,8 @@ class VortexMethod(Model):
 
         The velocity of every vortex (3-14) is one more fast sum over the
         particles (the Bernoulli source :math:`B_\omega` needs it); the sums at
-        the probes are direct.
+        the probes are direct, the Bernoulli source at the panels' midpoints and
+        the wall velocity use the fast sums (``fmm_tol``).
         """
         x, g = self.state["x"], self.state["gamma"]
         uj = np.zeros((0, 2))
@@ -1037,7 +1049,6 @@ class VortexMethod(Model):
             u_vortices=uj,
             u_points=u_probes,
             tol=self.fmm_tol,
-            method="direct",
         )
 
     def probe_velocity(self, t: float) -> np.ndarray:
