@@ -177,11 +177,13 @@ def test_field_pressure_approaches_the_wall_pressure_of_the_loads_route():
         gaps.append(np.max(np.abs((p - p[k]) - (m._p - m._p[k]))) / 0.5)
     assert gaps[1] < 0.03
     assert gaps[0] / gaps[1] > 3.5
-    # the field fixes the wall constant: Cp at the front stagnation point is near 1
+    # the field fixes the constant the wall route leaves open (from B_inf, through the whole
+    # field): the front Cp is above the inviscid 1, as viscous stagnation flow must be; a
+    # sanity bound, no exact value (measured 1.32 here, 1.11 at t = 8 in a longer run)
     _, pw = pr.pressure(
         P.midpoint, x, g, m.sigma, m.core, P, m.wall.g, m.stream_at(t), wall_pressure=m._p
     )
-    assert pw[k] / 0.5 == pytest.approx(1.0, abs=0.4)
+    assert 1.0 < pw[k] / 0.5 < 1.5
 
 
 def test_probe_pressure_equals_the_grid_evaluation(tmp_path):
@@ -241,6 +243,6 @@ def test_probe_pressure_switch():
     assert exc.value.parameter == "probe_pressure"
     assert "probe0_p" not in VortexMethod(probe_pressure=False, **kw).diagnostics(0.0)
     # before any step: a steady slip wall, i.e. Bernoulli on the potential flow at (1, 0),
-    # where |u| = U (1 - R^2/r^2) = 0.75 (32 panels: 1e-2)
+    # where |u| = U (1 - R^2/r^2) = 0.75 (32 panels: measured 1.8e-3 off, 1.1e-4 at 128)
     row = VortexMethod(**kw).diagnostics(0.0)
-    assert row["probe0_p"] == pytest.approx(0.5 * (1.0 - 0.75**2), abs=1e-2)
+    assert row["probe0_p"] == pytest.approx(0.5 * (1.0 - 0.75**2), abs=5e-3)

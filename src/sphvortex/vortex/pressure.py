@@ -78,6 +78,18 @@ close the system, which is thus uniquely solvable. So the field fixes the
 constant the wall route leaves open: :func:`pressure` returns the wall pressure
 relative to :math:`p_\infty` as well.
 
+Why the tangential balance (3-21) and not the normal one,
+:math:`\partial B/\partial n = -\nu\,\partial\omega/\partial s` on a wall at
+rest (a Neumann problem): the state knows the wall vorticity only through
+the extrapolation of three body-fitted layers, whose derivative along the
+wall is noisy, whereas the vorticity flux :math:`\gamma/\Delta t_d` of (3-22)
+is exactly what the scheme releases; and with (3-21) the field pressure and
+the reported loads and :math:`C_p(\theta)` agree at the wall. The flux of
+:math:`B_\omega` through a contour vanishes only if no blob reaches into the
+body; the first body-fitted layer (:math:`h/2` off the wall, radius
+:math:`\varepsilon \sim h`) does, a small inconsistency the double layer
+(no flux) cannot absorb.
+
 Without a wall pressure (``wall_pressure=None``) the wall data are those of a
 steady slip wall, :math:`p_w/\rho + |u_w|^2/2` constant on each body (steady
 Euler flow along the wall): potential flow gives Bernoulli's
@@ -100,6 +112,18 @@ Everything is evaluated on the fluid side: the blobs' velocity and
 piecewise-constant density jumps at the panel ends, so within about a panel
 length of a vertex it carries an :math:`O(\Delta s)` error). Points inside a
 body get NaN.
+
+Accuracy (``tests/test_vm_pressure.py``)
+----------------------------------------
+Potential flow past a circle: :math:`C_p` on :math:`r = 2R` to 3.8e-4 (128
+panels) and 9.4e-5 (256), second order; the wall values
+:math:`1 - 4\sin^2\theta` to 1.6e-3 and 4.0e-4. Circle accelerated through
+fluid at rest: 1.2e-4 at 256 panels (first order: the panel mean of
+:math:`|u|^2` on the polygon). Lamb–Oseen vortex from lattice particles with
+:math:`\varepsilon = h`: :math:`2\,\varepsilon^2/4\nu t` of the peak
+pressure. Impulsive start at Re = 100: the field tends to the wall route's
+:math:`p_w` linearly in the distance from the wall (:math:`|\Delta C_p|`
+0.019 at 0.002 D).
 """
 
 from __future__ import annotations
