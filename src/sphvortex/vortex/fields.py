@@ -10,6 +10,9 @@ relative free stream :math:`U_r`) defines the flow everywhere:
 - vorticity as the sum of the blobs,
   :math:`\omega(x) = \sum_j\Gamma_j\,\zeta_\varepsilon(x - x_j)`.
 
+The pressure at field points, from the Bernoulli function with the wall
+pressure (3-21) as wall data, is in :mod:`sphvortex.vortex.pressure`.
+
 From these and the wall vorticity: the separation points (zeros of the wall
 vorticity, the wall shear) and the recirculation length (where the velocity
 on the wake axis changes sign). Everything works on a snapshot as well as on
