@@ -246,3 +246,27 @@ def test_probe_pressure_switch():
     # where |u| = U (1 - R^2/r^2) = 0.75 (32 panels: measured 1.8e-3 off, 1.1e-4 at 128)
     row = VortexMethod(**kw).diagnostics(0.0)
     assert row["probe0_p"] == pytest.approx(0.5 * (1.0 - 0.75**2), abs=5e-3)
+
+
+def test_probe_and_grid_agree_during_a_rotation_pulse():
+    # the body's interior vorticity 2 Omega enters velocity and pressure of both; the grid
+    # evaluates the snapshot with fast sums (fmm_tol 1e-6), the probes with direct ones
+    from sphvortex.vortex.scheme import VortexMethod
+
+    m = VortexMethod(
+        nu=0.01,
+        dt=0.05,
+        panels=Panels.circle(0.5, 64),
+        probes=[[1.0, 0.25]],
+        perturbation="rotation",
+        perturbation_amplitude=0.5,
+    )
+    t = 0.0
+    for s in range(4):
+        m.step(t, 0.05, s)
+        t += 0.05
+    assert m.omega_at(t) > 0.2
+    row = m.diagnostics(t)
+    f = m.fields(m.snapshot(), t, np.array([[1.0, 0.25]]))
+    assert f["u"][0] == pytest.approx([row["probe0_u"], row["probe0_v"]], abs=1e-6)
+    assert f["p"][0] == pytest.approx(row["probe0_p"], abs=1e-6)

@@ -1116,7 +1116,8 @@ class VortexMethod(Model):
         r"""Velocity (3-14), vorticity, pressure and :math:`C_p` at ``points``.
 
         From a snapshot's particles and bound sheet (:mod:`sphvortex.vortex.fields`);
-        inside a body the velocity is the rigid motion (zero at rest) and the
+        inside a body the velocity is the rigid motion (zero at rest; during a
+        rotation pulse the interior vorticity :math:`2\Omega` is included) and the
         vorticity that of the vortices only. ``p`` is :math:`p - p_\infty` from
         the Bernoulli function (:mod:`sphvortex.vortex.pressure`), with the
         snapshot's wall :math:`C_p` (the wall-stress route) as wall data, NaN
@@ -1139,15 +1140,17 @@ class VortexMethod(Model):
             self.stream_at(t),
             tol=self.fmm_tol,
         )
+        om = self.omega_at(t)
+        if om and "g" in wall and not self.multi:
+            # a rotating body's interior vorticity 2 Omega, as in the probes' velocity
+            u = u + self.panels.rotation_velocity(om, points, self.fmm_tol)
         out = {"u": u, "omega": fields.vorticity(points, x, g, self.sigma, self.core)}
         wall_p = None
         if "cp" in wall and math.isfinite(self.speed):
             # the stored Cp is the wall route's pressure up to a constant, which the field fixes
             wall_p = 0.5 * self.rho * self.speed**2 * np.asarray(wall["cp"], dtype=np.float64)
-        # fields.velocity leaves out a rotating body's interior vorticity: recomputed then
-        up = u if self.omega_at(t) == 0.0 else None
         out["p"] = self.field_pressure(
-            t, points, x, g, wall.get("g"), wall_p, u_points=up, tol=self.fmm_tol
+            t, points, x, g, wall.get("g"), wall_p, u_points=u, tol=self.fmm_tol
         )
         if math.isfinite(self.speed):
             out["cp"] = out["p"] / (0.5 * self.rho * self.speed**2)
