@@ -74,7 +74,7 @@ def _vm_params(
         Param(
             "probes",
             None,
-            "velocity probes x1,y1,x2,y2,... written to diagnostics.csv every step",
+            "probes x1,y1,x2,y2,...: velocity and pressure in diagnostics.csv every step",
             list,
             min_items=2,
         ),
