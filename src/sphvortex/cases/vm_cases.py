@@ -382,6 +382,49 @@ class CylinderFlow(Case):
         return rows
 
     def plot(self, run):
+        """``wake.png`` (:meth:`plot_wake`) and ``forces.png`` (:meth:`plot_forces`)."""
+        return self.plot_wake(run) + self.plot_forces(run)
+
+    def force_references(self, cfg, t_end: float) -> list:
+        """Reference curves for ``forces.png``: ``(label, t, cd or None, cl or None, style)``."""
+        return []
+
+    def plot_forces(self, run):
+        """Cd(t) and Cl(t) by wall stress (pressure and friction parts) and by impulse."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        d = run.diagnostics()
+        if len(d.get("t", ())) < 2:
+            return []
+        t = np.asarray(d["t"])[1:]
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4))
+        for ax, c in zip(axes, ("cd", "cl"), strict=True):
+            ax.plot(t, d[c][1:], "k-", lw=1.2, label=f"{c} (wall stress)")
+            for part, style in (("pressure", "b-"), ("friction", "g-")):
+                if f"{c}_{part}" in d:
+                    ax.plot(t, d[f"{c}_{part}"][1:], style, lw=0.8, label=part)
+            if f"{c}_impulse" in d:
+                ax.plot(t, d[f"{c}_impulse"][1:], "r--", lw=0.8, label="impulse")
+        for label, tr, cd, cl, style in self.force_references(run.config, float(t[-1])):
+            for ax, y in zip(axes, (cd, cl), strict=True):
+                if y is not None:
+                    ax.plot(tr, y, style, label=label, ms=4)
+        lo = np.percentile(d["cd"][1:], 1.0)
+        axes[0].set_ylim(min(0.0, lo), max(2.5, 1.2 * np.percentile(d["cd"][1:], 90.0)))
+        for ax, name in zip(axes, ("drag", "lift"), strict=True):
+            ax.set_xlabel("t [D/U]")
+            ax.set_title(f"{name}, Re = {run.config['re']:g}")
+            ax.legend(fontsize=7)
+        fig.tight_layout()
+        out = run.plots / "forces.png"
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return [out]
+
+    def plot_wake(self, run):
         """Vorticity field, Cp(θ) and wall vorticity at the last snapshot; wake.csv."""
         import matplotlib
 
@@ -480,6 +523,20 @@ class ImpulsiveCylinder(CylinderFlow):
     kl_tables = (550, 3000)
     kl_from = 0.2
     kl_tolerance = 0.05
+
+    def force_references(self, cfg, t_end: float) -> list:
+        from .. import data
+
+        re = float(cfg["re"])
+        tt = np.linspace(0.01, min(t_end, 0.5), 100)
+        out = [("4√(2π/(Re T)) (small time)", tt, self.small_time_cd(re, 2.0 * tt), None, "c:")]
+        if re in self.kl_tables:
+            ref = data.columns(f"kl1995_cylinder_re{int(re)}_cd.csv")
+            keep = 0.5 * ref["T"] <= t_end
+            out.append(
+                ("Koumoutsakos & Leonard 1995", 0.5 * ref["T"][keep], ref["cd"][keep], None, "mo")
+            )
+        return out
 
     def kl_deviation(self, d: dict, re: float):
         """``(mean, max, n, T_end)`` of ``|Cd - Cd_KL| / Cd_KL``, or None without a table."""
@@ -664,6 +721,16 @@ class Cylinder(CylinderFlow):
             "cd_mean": 1.35 + w * (1.31 - 1.35),
             "cl_amplitude": 0.339 + w * (0.69 - 0.339),
         }
+
+    def force_references(self, cfg, t_end: float) -> list:
+        ref = self.references(float(cfg["re"]))
+        tt = np.array([0.0, t_end])
+        a = ref["cl_amplitude"]
+        return [
+            ("mean Cd, 2D simulations", tt, np.full(2, ref["cd_mean"]), None, "m:"),
+            ("± Cl amplitude, 2D simulations", tt, None, np.full(2, a), "m:"),
+            ("_nolegend_", tt, None, np.full(2, -a), "m:"),
+        ]
 
     def summary(self, run):
         from ..post.signals import shedding
