@@ -22,3 +22,7 @@ def test_case_smoke(name, tmp_path):
     d = sv.RunDir(out).diagnostics()
     assert list(d["step"]) == [0, 1, 2, 3]
     assert (out / "summary.json").is_file()
+    # the diagnostics plot always, and every plot the case lists
+    assert (out / "plots" / "diagnostics.png").is_file()
+    for p in case().plot(sv.RunDir(out)):
+        assert p.is_file() and p.stat().st_size > 1000, p
