@@ -787,7 +787,7 @@ class Cavity(Case):
         "Lid-driven cavity at Re = 100 or 1000 with ghost-particle walls and a sliding lid (SPH): "
         "centreline profiles vs Ghia, Ghia & Shin (1982)."
     )
-    runtime = "~1 min at nx=20, ~15 min at nx=30 (one thread of the loaded test machine)"
+    runtime = "Re 100: ~1 min at nx=20, ~15 min at nx=30; Re 1000: ~15 min CPU at nx=60, tf=40"
     time_unit = "L/U"
     methods = ("sph",)
     default_scheme = "delta-plus"
@@ -871,3 +871,46 @@ class Cavity(Case):
                 fig.source += f" (the run has Re = {cfg['re']:g}: reference does not apply)"
                 fig.value = float("nan")
         return figs
+
+    def plot(self, run):
+        """Centreline profiles against Ghia's points, and the speed of the particles."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        snaps = _snapshots(run)
+        if not snaps:
+            return []
+        cfg = run.config
+        re = float(cfg["re"])
+        table = int(re) if re in self.tables else 100
+        t, f = snaps[-1]
+        nx = int(cfg["nx"])
+        line = np.linspace(0.0, self.L, 101)[1:-1]
+        mid = np.full_like(line, 0.5 * self.L)
+        us = _line_values(f, np.column_stack([mid, line]), nx)[:, 0]
+        vs = _line_values(f, np.column_stack([line, mid]), nx)[:, 1]
+        (yg, ug, _), (xg, vg, _) = self.profiles(f, nx, table)
+        fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+        axes[0].plot(us, line, "b-", label=f"SPH, nx = {nx}")
+        axes[0].plot(ug, yg, "ko", mfc="none", label=f"Ghia et al. 1982, Re = {table}")
+        axes[0].set_xlabel("u(0.5, y) / U")
+        axes[0].set_ylabel("y / L")
+        axes[1].plot(line, vs, "b-", label=f"SPH, nx = {nx}")
+        axes[1].plot(xg, vg, "ko", mfc="none", label=f"Ghia et al. 1982, Re = {table}")
+        axes[1].set_xlabel("x / L")
+        axes[1].set_ylabel("v(x, 0.5) / U")
+        for ax in axes[:2]:
+            ax.legend(fontsize=8)
+            ax.set_title(f"Re = {re:g}, t = {t:.3g} L/U")
+        speed = np.sqrt(np.sum(f["u"] ** 2, axis=1))
+        sc = axes[2].scatter(f["x"][:, 0], f["x"][:, 1], c=speed, s=3, cmap="viridis")
+        fig.colorbar(sc, ax=axes[2], label="|u| / U")
+        axes[2].set_aspect("equal")
+        axes[2].set_title("particles")
+        fig.tight_layout()
+        path = run.plots / "cavity.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return [path]
