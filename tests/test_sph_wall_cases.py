@@ -198,3 +198,19 @@ def test_moving_cylinder_force_is_the_confined_added_mass(tmp_path):
     # free-slip: the viscous part of (3-9) stays negligible
     assert abs(figs["added_mass_ratio"].value - figs["added_mass_ratio_pressure"].value) < 0.01
     assert all(f.passed for f in figs.values())
+
+
+def test_cavity_picks_ghia_table_by_reynolds_number(tmp_path):
+    # Re = 1000 compares with Ghia's Re = 1000 tables (validation: nx = 60, t = 40 gives
+    # 3.3 % / 4.4 %, docs/validation.md); a Re without a table reports NaN, never Re = 100's
+    case = Cavity()
+    figs, run = _figures(case, tmp_path / "a", nx=12, re=1000.0, tf=0.05, output_dt=0.05)
+    f = figs["u_centreline_error"]
+    assert "Re = 1000" in f.source and math.isfinite(f.value)
+    # the Re = 1000 table (its largest interior |u| is 0.65928 U, 0.84123 U at Re = 100)
+    _, snap = case_snapshots(run)[-1]
+    (_, ug, us), _ = case.profiles(snap, 12, 1000)
+    assert np.max(np.abs(ug)) == pytest.approx(0.65928)
+    assert f.value == pytest.approx(float(np.max(np.abs(us - ug))), rel=1e-12)
+    other, _ = _figures(case, tmp_path / "b", nx=12, re=400.0, tf=0.05, output_dt=0.05)
+    assert all(math.isnan(g.value) for g in other.values())
