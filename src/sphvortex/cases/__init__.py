@@ -5,6 +5,7 @@ from .base import Case, Figure, cases
 from .meanfield_cases import MeanFieldConvergence  # noqa: F401
 from .sph_bodies import MovingCylinder  # noqa: F401
 from .sph_cases import TaylorGreen  # noqa: F401
+from .sph_open import ChannelFlow  # noqa: F401
 from .sph_packing import SPHPacking  # noqa: F401
 from .vm_cases import ImpulsiveCylinder  # noqa: F401
 

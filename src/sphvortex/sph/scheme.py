@@ -41,6 +41,7 @@ from ..registry import Registry
 from . import equations as eq
 from .eos import QuadraticEOS, sound_speed
 from .ghosts import GhostLayer, Wall
+from .open_boundaries import InflowBuffer, OpenBoundary, OutflowBuffer
 from .particles import IdAllocator, Particles
 
 __all__ = ["WCSPH", "Delta", "DeltaPlus", "Domain", "Plain", "schemes", "stable_timestep"]
@@ -222,6 +223,12 @@ class WCSPH(Model):
         (:class:`~sphvortex.sph.ghosts.GhostLayer`), for a fluid on a
         ``hex`` lattice (:func:`~sphvortex.sph.lattice.box_lattice` from
         ``origin``); default square, spacing :attr:`dx`.
+    open_boundaries : sequence of :class:`~sphvortex.sph.open_boundaries.OpenBoundary`, optional
+        Inflow and outflow buffers (Federico et al. 2012,
+        :mod:`sphvortex.sph.open_boundaries`): sources of every sum like the
+        ghosts, moving kinematically inside a step; particles change set
+        between steps, so the fluid's count changes. Their arrays are
+        snapshot groups of their own and part of the checkpoint.
     **params
         See :attr:`parameters`; anything else raises :class:`ConfigError`.
 
@@ -301,6 +308,7 @@ class WCSPH(Model):
         integrator: str = "rk4",
         walls=(),
         ghost_lattice=None,
+        open_boundaries=(),
         **params,
     ):
         super().__init__(integrator, **params)
@@ -383,6 +391,23 @@ class WCSPH(Model):
             n_in, _ = self.ghosts.penetration(self.state["x"], 0.0)
             if n_in:
                 raise ConfigError("walls", f"{n_in} fluid particles start inside a solid wall")
+        self._open: list[OpenBoundary] = list(open_boundaries or ())
+        names = [b.name for b in self._open]
+        for b in self._open:
+            if not isinstance(b, (InflowBuffer, OutflowBuffer)):
+                raise ConfigError(
+                    "open_boundaries",
+                    f"expected InflowBuffer or OutflowBuffer objects, got {type(b).__name__}",
+                )
+        if len(set(names)) != len(names) or {"fluid", "ghosts"} & set(names):
+            raise ConfigError(
+                "open_boundaries", f"names must be distinct and not fluid/ghosts, got {names}"
+            )
+        for b in self._open:
+            b.bind(self)
+        if self._open and self.ghosts is None:
+            self._wl = _WallPairList(self.rc, P["skin"] * self.rc, domain)
+        self._n_total0 = self._n_total()
         self._cache = None
         self._grad = np.zeros((len(fluid), dim))
         self._ok = np.ones(len(fluid), dtype=np.bool_)
@@ -417,23 +442,45 @@ class WCSPH(Model):
         return np.empty((0, dim))
 
     def _wall_sources(self, t, x, u, rho, m):
-        """Fluid-plus-ghost source arrays at ``t`` and the fluid-target list against them."""
-        g = self.ghosts.refresh(
-            t, x, u, rho, m, self.eos, self.gravity, self._kcode, self.kernel.sigma, self.h,
-            self.rc, self.params["skin"] * self.rc,
-        )  # fmt: skip
-        xs = np.concatenate([x, g["x"]])
+        """Fluid, buffer and ghost source arrays at ``t`` and the fluid-target list against them.
+
+        Sources are ordered fluid, open-boundary buffers, ghosts; the ghosts
+        interpolate from fluid and buffers alike (a wall node next to an
+        opening sees the buffer), and ``n_real`` counts the non-ghosts.
+        """
+        xr, ur, rhor, mr, prr = x, u, rho, m, self._pressure_terms(rho)[1]
+        if self._open:
+            b = [o.sources(t, self._t) for o in self._open]
+            xr = np.concatenate([x, *(s["x"] for s in b)])
+            ur = np.concatenate([u, *(np.broadcast_to(s["u"], s["x"].shape) for s in b)])
+            rhor = np.concatenate([rho, *(s["rho"] for s in b)])
+            mr = np.concatenate([m, *(s["m"] for s in b)])
+            prr = self._pressure_terms(rhor)[1]
+        n_real = xr.shape[0]
+        if self.ghosts is not None:
+            g = self.ghosts.refresh(
+                t, xr, ur, rhor, mr, self.eos, self.gravity, self._kcode, self.kernel.sigma,
+                self.h, self.rc, self.params["skin"] * self.rc,
+            )  # fmt: skip
+        else:
+            z = np.zeros(0)
+            zv = np.zeros((0, self.dim))
+            g = {"x": zv, "u": zv, "u_visc": zv, "rho": z, "p": z, "m": z, "grad_rho": zv}
+        xs = np.concatenate([xr, g["x"]])
         offsets, indices = self._wl.get(x, xs)
-        rhos = np.concatenate([rho, g["rho"]])
-        ms = np.concatenate([m, g["m"]])
         return {
             "ghost": g,
             "x": xs,
-            "u": np.concatenate([u, g["u"]]),
-            "u_visc": np.concatenate([u, g["u_visc"]]),
-            "rho": rhos,
-            "m": ms,
-            "pr": np.concatenate([self._pressure_terms(rho)[1], g["p"] / g["rho"] ** 2]),
+            "u": np.concatenate([ur, g["u"]]),
+            "u_visc": np.concatenate([ur, g["u_visc"]]),
+            "rho": np.concatenate([rhor, g["rho"]]),
+            "m": np.concatenate([mr, g["m"]]),
+            "pr": np.concatenate([prr, g["p"] / g["rho"] ** 2]),
+            # buffers are uniform across the section: no density gradient of their own
+            "grad_extra": np.concatenate(
+                [np.zeros((n_real - x.shape[0], self.dim)), g["grad_rho"]]
+            ),
+            "n_real": n_real,
             "offsets": offsets,
             "indices": indices,
         }
@@ -444,7 +491,7 @@ class WCSPH(Model):
         # RK4's and Verlet's first stage is the state stable_dt just saw.
         if c is not None and c[0] is x and c[1] is u and c[2] is rho and c[3] == t:
             return c[4]
-        if self.ghosts is not None:
+        if self.ghosts is not None or self._open:
             return self._rhs_walls(t, state)
         offsets, indices = self._nl.get(x)
         _, pr = self._pressure_terms(rho)
@@ -496,7 +543,7 @@ class WCSPH(Model):
                 indices, per, self.params.get("renorm_min", 0.0), self._grad, self._ok, facs,
                 self._w_dx, self.params.get("shift_r", 0.0), self.params.get("shift_n", 1), shift,
             )  # fmt: skip
-        grads = np.concatenate([self._grad, src["ghost"]["grad_rho"]])
+        grads = np.concatenate([self._grad, src["grad_extra"]])
         drho = np.empty(n)
         du = np.empty_like(x)
         ddelta = np.empty(n) if self._delta != 0.0 else _NO_FACS
@@ -513,7 +560,7 @@ class WCSPH(Model):
     def _divergence(self, x, u, rho, m, t=0.0) -> np.ndarray:
         r"""Continuity rate (3-3) alone, :math:`-\sum_j (u_j - u_i)\cdot\nabla_i W_{ij} m_j`."""
         n, dim = x.shape
-        if self.ghosts is not None:
+        if self.ghosts is not None or self._open:
             src = self._wall_sources(t, x, u, rho, m)
             xs, us, rhos, ms = src["x"], src["u"], src["rho"], src["m"]
             offsets, indices = src["offsets"], src["indices"]
@@ -602,8 +649,43 @@ class WCSPH(Model):
             self.reorder()
         self._advance(t, dt, step)
         self.state["x"] = self.domain.wrap(self.state["x"])
+        if self._open:
+            self._transfer(t, t + dt)
         self._t = t + dt
         self._cache = None
+
+    def _n_total(self) -> int:
+        return self.state["x"].shape[0] + sum(len(b) for b in self._open)
+
+    def _transfer(self, t0, t1) -> None:
+        """Move particles between fluid and buffers at the end of a step (never in a stage).
+
+        Outflow first (removal past the far end, then fluid that crossed),
+        then inflow (buffer particles that crossed join the fluid at the end
+        of its arrays, a new layer behind), so a particle changes set at most
+        once per step.
+        """
+        for b in self._open:
+            b.advance(t0, t1)
+        s = self.state
+        before = [sum(b.counts.values()) for b in self._open]
+        for b in self._open:
+            if isinstance(b, OutflowBuffer):
+                taken = b.transfer(t1, s)
+                if np.any(taken):
+                    s = {k: v[~taken] for k, v in s.items()}
+        for b in self._open:
+            if isinstance(b, InflowBuffer):
+                new = b.transfer(t1, s, self.ids)
+                if len(new["m"]):
+                    s = {k: np.concatenate([v, new[k]]) for k, v in s.items()}
+        self.state = s
+        if before != [sum(b.counts.values()) for b in self._open]:
+            # the pair lists key on array shapes and displacements; after a
+            # change of sets both may look unchanged, so rebuild them
+            self._wl.nl = None
+            if self.ghosts is not None:
+                self.ghosts._nl = None
 
     # ---- observation ---------------------------------------------------
     def diagnostics(self, t):
@@ -631,6 +713,39 @@ class WCSPH(Model):
         )
         if self.ghosts is not None:
             out.update(self.loads(t))
+        if self._open:
+            out.update(self.open_diagnostics())
+        return out
+
+    def open_diagnostics(self) -> dict[str, float]:
+        r"""Particle and mass bookkeeping of the open boundaries.
+
+        ``n_fluid``; per buffer ``{name}_n``, ``{name}_mass``, the counts and
+        masses created (inflow), entered into the fluid (``_in``), left the
+        fluid (``_out``) and removed (outflow), cumulative; ``n_lost``, the
+        particles unaccounted for (initial total + created - removed -
+        present, 0 unless a particle vanished); ``n_outside``, fluid
+        particles on the buffer side of an open boundary (backflow); and
+        ``mass_in`` / ``mass_out``, the cumulative mass that entered and left
+        the fluid through all the openings.
+        """
+        out = {"n_fluid": int(self.state["x"].shape[0])}
+        created = removed = 0
+        m_in = m_out = 0.0
+        n_outside = 0
+        for b in self._open:
+            out.update(b.diagnostics())
+            created += b.counts["n_created"]
+            removed += b.counts["n_removed"]
+            m_in += b.masses["mass_in"]
+            m_out += b.masses["mass_out"]
+            n_outside += int(np.count_nonzero(b.normal_coord(self.state["x"]) > 0.0))
+        out["n_created"] = created
+        out["n_removed"] = removed
+        out["n_lost"] = self._n_total0 + created - removed - self._n_total()
+        out["n_outside"] = n_outside
+        out["mass_in"] = m_in
+        out["mass_out"] = m_out
         return out
 
     def loads(self, t) -> dict[str, float]:
@@ -654,7 +769,7 @@ class WCSPH(Model):
         per = np.empty((n, nw, 6))
         eq.wall_loads_2d(
             self._kcode, self.kernel.sigma, self.h, self.rc**2, s["x"], s["u"], src["pr"][:n],
-            s["m"], src["x"], src["u_visc"], src["m"], src["pr"], n, g.wall, g.centre,
+            s["m"], src["x"], src["u_visc"], src["m"], src["pr"], src["n_real"], g.wall, g.centre,
             src["offsets"], src["indices"], src["facs"], self.domain.period, self._visc, per,
         )  # fmt: skip
         tot = per.sum(axis=0)
@@ -705,12 +820,18 @@ class WCSPH(Model):
                 "node": self.ghosts.node,
                 "wall": self.ghosts.wall,
             }
+        for b in self._open:
+            out[b.name] = b.snapshot()
         return out
 
     def checkpoint_state(self):
         out = super().checkpoint_state()
         out["next_id"] = np.array([self.ids.next_id], dtype=np.int64)
         out["model_time"] = np.array([self._t])
+        for b in self._open:
+            out.update(b.checkpoint())
+        if self._open:
+            out["open_n_total0"] = np.array([self._n_total0], dtype=np.int64)
         return out
 
     def restore_state(self, data):
@@ -719,7 +840,16 @@ class WCSPH(Model):
         mt = data.pop("model_time", None)
         if mt is not None:
             self._t = float(np.asarray(mt).ravel()[0])
+        for b in self._open:
+            b.restore(data)
+        n0 = data.pop("open_n_total0", None)
+        if n0 is not None:
+            self._n_total0 = int(np.asarray(n0).ravel()[0])
         super().restore_state(data)
+        if self._open:
+            self._wl.nl = None
+            if self.ghosts is not None:
+                self.ghosts._nl = None
         if nxt is not None:
             self.ids = IdAllocator(int(np.asarray(nxt).ravel()[0]))
         self._cache = None
@@ -847,7 +977,7 @@ class DeltaPlus(Delta):
         if self._shift_of is x and self._shift_sum.shape == x.shape:
             s = self._shift_sum
         else:
-            if self.ghosts is not None:
+            if self.ghosts is not None or self._open:
                 src = self._wall_sources(self._t, x, u, rho, m)
                 xs, vs = src["x"], src["m"] / src["rho"]
                 offsets, indices = src["offsets"], src["indices"]

@@ -1,0 +1,410 @@
+r"""Open boundaries of the SPH scheme: inflow and outflow buffers (Federico et al. 2012).
+
+Federico, Marrone, Colagrossi, Aristodemo & Antuono (2012), *Simulating 2D
+open-channel flows through an SPH model*, Eur. J. Mech. B/Fluids 34:35–46.
+
+A boundary is a plane :math:`x_a = x_b` normal to an axis :math:`a`; the
+buffer is a band of particles of depth :math:`D \ge r_c` (a whole number of
+lattice layers, at least one kernel support) on the far side of it, so that
+a fluid particle next to the boundary sees a full kernel support. Buffer
+particles are *sources* of every pair sum, like the ghosts of
+:mod:`~sphvortex.sph.ghosts`; they are never integrated by (3-6). Inside
+the stages of a step they move kinematically,
+
+.. math:: x_k(t) = x_k(t_n) + (t - t_n)\,u_k\big(\tfrac{t_n + t}{2}\big),
+
+and between steps (:meth:`WCSPH.step`, never inside a stage) particles
+change set:
+
+:class:`InflowBuffer`
+    velocity prescribed, :math:`u_k = U(t)`; density extrapolated from the
+    fluid with zero normal gradient, as Federico et al. do for the pressure
+    at the inlet: every buffer particle takes the mean density of the fluid
+    particles within one kernel support downstream of :math:`x_b` (the
+    section mean: the buffer is uniform across the channel, which is exact
+    for the uniform inflow of the channel case and keeps the inlet from
+    imposing a pressure, which the outflow sets). Extrapolating rather
+    than prescribing lets the acoustic waves of the start leave through
+    the pressure level the outflow fixes, instead of a second pressure
+    condition over-determining the channel. A buffer particle that crossed
+    :math:`x_b` joins the fluid with its state and id; when the rearmost
+    layer has moved one spacing in, a new layer is created behind it, on
+    the fluid's transverse lattice, with mass
+    :math:`m = \rho_{\rm in}\Delta x^n` (the fluid's, from the initial
+    pressure) and fresh ids from the scheme's
+    :class:`~sphvortex.sph.particles.IdAllocator`, so ids grow in creation
+    order whatever the array order.
+:class:`OutflowBuffer`
+    a fluid particle that crossed :math:`x_b` becomes a buffer particle
+    with its velocity frozen and the density of the prescribed outlet
+    pressure :math:`p_{\rm out}` (Federico et al. prescribe the pressure at
+    the outlet and extrapolate the velocity; a frozen velocity is their
+    simpler variant, exact for a uniform outflow); it is removed, and
+    counted, when it leaves the buffer's far end :math:`x_b + D`.
+
+Every particle that enters or leaves the fluid or the buffers is counted
+with its mass (:meth:`OpenBoundary.diagnostics`): nothing is lost silently.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["InflowBuffer", "OpenBoundary", "OutflowBuffer"]
+
+_KEYS = ("x", "u", "rho", "m", "id")
+_SIDES = ("lower", "upper")
+
+
+def _empty(dim):
+    return {
+        "x": np.zeros((0, dim)),
+        "u": np.zeros((0, dim)),
+        "rho": np.zeros(0),
+        "m": np.zeros(0),
+        "id": np.zeros(0, dtype=np.int64),
+    }
+
+
+def _take(arrays, sel):
+    return {k: v[sel] for k, v in arrays.items()}
+
+
+def _join(a, b):
+    return {k: np.concatenate([a[k], b[k]]) for k in _KEYS}
+
+
+class OpenBoundary:
+    r"""Common part of the buffers: geometry, particle arrays, counters.
+
+    Parameters
+    ----------
+    position : float
+        Coordinate :math:`x_b` of the boundary plane along ``axis``.
+    span : (float, float)
+        Transverse extent of the opening (the other axis, 2D): the buffer's
+        layers fill it at the fluid spacing, points at
+        :math:`y_0 + (j + \tfrac12)\Delta x`.
+    axis : int
+        Axis normal to the boundary.
+    side : {"lower", "upper"}
+        Side of the plane on which the buffer lies (``"lower"``: at
+        :math:`x_a < x_b`).
+    depth : float, optional
+        Buffer depth; default and minimum the kernel support :math:`r_c`,
+        rounded up to whole layers.
+    name : str
+        Group name in snapshots and prefix of the diagnostics.
+    """
+
+    kind = "open"
+
+    def __init__(self, position, span, axis=0, side="lower", depth=None, name=None):
+        try:
+            self.position = float(position)
+        except (TypeError, ValueError):
+            raise ConfigError("position", f"got {position!r}; allowed: a finite number") from None
+        if not math.isfinite(self.position):
+            raise ConfigError("position", f"got {position!r}; allowed: a finite number")
+        try:
+            lo, hi = (float(s) for s in span)
+        except (TypeError, ValueError):
+            raise ConfigError("span", f"got {span!r}; allowed: a pair lo < hi") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+            raise ConfigError("span", f"got {span!r}; allowed: a pair of finite lo < hi")
+        self.span = (lo, hi)
+        if axis not in (0, 1):
+            raise ConfigError("axis", f"got {axis!r}; allowed: 0 or 1 (two-dimensional)")
+        self.axis = int(axis)
+        if side not in _SIDES:
+            raise ConfigError("side", f"got {side!r}; allowed: one of {', '.join(_SIDES)}")
+        self.side = side
+        #: +1 when the buffer lies at larger coordinates than the plane
+        self.sign = 1.0 if side == "upper" else -1.0
+        if depth is not None and not (float(depth) > 0.0 and math.isfinite(float(depth))):
+            raise ConfigError("depth", f"got {depth!r}; allowed: a number > 0 (>= r_c)")
+        self._depth_req = None if depth is None else float(depth)
+        self.name = name or self.kind
+        self.dim = 2
+        self.p = _empty(2)
+        self.counts = {"n_created": 0, "n_removed": 0, "n_in": 0, "n_out": 0}
+        self.masses = {"mass_created": 0.0, "mass_removed": 0.0, "mass_in": 0.0, "mass_out": 0.0}
+
+    # ---- setup ---------------------------------------------------------
+    def bind(self, scheme) -> None:
+        """Size the buffer on ``scheme``'s lattice and check it against the fluid and walls."""
+        if scheme.dim != 2:
+            raise ConfigError(
+                "open_boundaries", f"two-dimensional only, the fluid has dim {scheme.dim}"
+            )
+        self.dx = scheme.dx
+        self.rc = scheme.rc
+        self.eos = scheme.eos
+        nl = math.ceil(self.rc / self.dx - 1e-9)
+        if self._depth_req is not None:
+            if self._depth_req < self.rc * (1.0 - 1e-9):
+                raise ConfigError(
+                    "depth",
+                    f"got {self._depth_req:g}; allowed: >= the kernel support r_c = {self.rc:g}",
+                )
+            nl = math.ceil(self._depth_req / self.dx - 1e-9)
+        self.layers = nl
+        self.depth = nl * self.dx
+        lo, hi = self.span
+        nt = max(1, round((hi - lo) / self.dx))
+        #: transverse coordinates of a layer (the fluid's lattice rows)
+        self.rows = lo + (np.arange(nt) + 0.5) * (hi - lo) / nt
+        d = scheme.domain
+        a = self.axis
+        far = self.position + self.sign * self.depth
+        if not d.periodic[a]:
+            inside = d.lower[a] - 1e-9 * self.dx <= min(self.position, far)
+            inside &= max(self.position, far) <= d.upper[a] + 1e-9 * self.dx
+            if not inside:
+                raise ConfigError(
+                    "domain",
+                    f"the {self.name} buffer spans [{min(self.position, far):g}, "
+                    f"{max(self.position, far):g}] along axis {a}, outside the domain "
+                    f"[{d.lower[a]:g}, {d.upper[a]:g}]: widen the domain",
+                )
+        s = self.normal_coord(scheme.state["x"])
+        t = scheme.state["x"][:, 1 - a]
+        within = (s > 1e-9 * self.dx) & (s < self.depth) & (t > lo) & (t < hi)
+        if np.any(within):
+            raise ConfigError(
+                "open_boundaries",
+                f"{int(np.count_nonzero(within))} fluid particles lie inside the {self.name} "
+                f"buffer; allowed: fluid on the inner side of {self.position:g} only",
+            )
+
+    def _check_walls(self, scheme, x) -> None:
+        if scheme.ghosts is not None and len(x):
+            n_in, _ = scheme.ghosts.penetration(x, 0.0)
+            if n_in:
+                lo, hi = self.span
+                raise ConfigError(
+                    "span",
+                    f"{n_in} particles of the {self.name} buffer lie inside a wall; allowed: "
+                    f"an opening [{lo:g}, {hi:g}] between the walls",
+                )
+
+    def normal_coord(self, x) -> np.ndarray:
+        r""":math:`s = \sigma(x_a - x_b)`, positive on the buffer's side of the plane."""
+        return self.sign * (x[:, self.axis] - self.position)
+
+    def _layer(self, s_centre):
+        """Points of one layer at depth ``s_centre`` into the buffer."""
+        n = len(self.rows)
+        x = np.empty((n, 2))
+        x[:, self.axis] = self.position + self.sign * s_centre
+        x[:, 1 - self.axis] = self.rows
+        return x
+
+    # ---- stages --------------------------------------------------------
+    def velocity(self, t) -> np.ndarray:
+        """Velocity of the buffer particles at ``t`` (frozen: their own)."""
+        return self.p["u"]
+
+    def sources(self, t, t0) -> dict[str, np.ndarray]:
+        """``x``, ``u``, ``rho``, ``m`` of the buffer at stage time ``t`` of a step from ``t0``."""
+        p = self.p
+        if t == t0:
+            return {"x": p["x"], "u": self.velocity(t), "rho": p["rho"], "m": p["m"]}
+        um = self.velocity(0.5 * (t0 + t))
+        return {
+            "x": p["x"] + (t - t0) * um,
+            "u": self.velocity(t),
+            "rho": p["rho"],
+            "m": p["m"],
+        }
+
+    def advance(self, t0, t1) -> None:
+        """Move the buffer particles to ``t1`` by the stage formula."""
+        s = self.sources(t1, t0)
+        self.p = {**self.p, "x": s["x"], "u": np.array(np.broadcast_to(s["u"], self.p["x"].shape))}
+
+    # ---- observation ---------------------------------------------------
+    def __len__(self) -> int:
+        return self.p["x"].shape[0]
+
+    def diagnostics(self) -> dict[str, float]:
+        pre = f"{self.name}_"
+        out = {pre + "n": len(self), pre + "mass": float(np.sum(self.p["m"]))}
+        out.update({pre + k: v for k, v in self.counts.items()})
+        out.update({pre + k: v for k, v in self.masses.items()})
+        return out
+
+    def snapshot(self) -> dict[str, np.ndarray]:
+        p = self.p
+        return {**p, "p": self.eos.pressure(p["rho"]), "V": p["m"] / p["rho"]}
+
+    def checkpoint(self) -> dict[str, np.ndarray]:
+        pre = f"ob_{self.name}_"
+        out = {pre + k: np.array(v, copy=True) for k, v in self.p.items()}
+        out[pre + "counts"] = np.array([self.counts[k] for k in self.counts], dtype=np.int64)
+        out[pre + "masses"] = np.array([self.masses[k] for k in self.masses])
+        return out
+
+    def restore(self, data: dict) -> None:
+        """Take this boundary's entries out of ``data`` (a checkpoint) and restore them."""
+        pre = f"ob_{self.name}_"
+        self.p = {k: np.array(data.pop(pre + k)) for k in _KEYS}
+        c = np.asarray(data.pop(pre + "counts")).ravel()
+        m = np.asarray(data.pop(pre + "masses")).ravel()
+        self.counts = {k: int(c[i]) for i, k in enumerate(self.counts)}
+        self.masses = {k: float(m[i]) for i, k in enumerate(self.masses)}
+
+
+class InflowBuffer(OpenBoundary):
+    r"""Inflow buffer: prescribed velocity :math:`U(t)`, density extrapolated from the fluid.
+
+    Parameters
+    ----------
+    position, span, axis, side, depth, name
+        See :class:`OpenBoundary`; ``side`` is where the buffer lies
+        (default ``"lower"``: inflow at the lower end of ``axis``).
+    velocity : pair or callable
+        :math:`U`, constant or ``U(t)`` returning a pair; its component along
+        the inward normal must be positive (constant) or non-negative at
+        every time (callable: a ramp may start from rest).
+    """
+
+    kind = "inflow"
+
+    def __init__(self, position, span, velocity, axis=0, side="lower", depth=None, name=None):
+        super().__init__(position, span, axis, side, depth, name)
+        if callable(velocity):
+            self._U = velocity
+        else:
+            v = np.asarray(velocity, dtype=np.float64)
+            if v.shape != (2,) or not np.all(np.isfinite(v)):
+                raise ConfigError("velocity", f"need 2 finite components, got {velocity!r}")
+            self._U = lambda t, v=v: v
+        # a ramp from rest may start at 0; a constant inflow must enter
+        self._u_at(0.0, strict=not callable(velocity))
+
+    def _u_at(self, t, strict=False) -> np.ndarray:
+        v = np.asarray(self._U(t), dtype=np.float64)
+        if v.shape != (2,) or not np.all(np.isfinite(v)):
+            raise ConfigError("velocity", f"U({t:g}) gave {v!r}; allowed: 2 finite numbers")
+        un = -self.sign * v[self.axis]
+        if un < 0.0 or (strict and un == 0.0):
+            comp = f"{'+' if self.sign < 0 else '-'}u_{'xy'[self.axis]}"
+            raise ConfigError(
+                "velocity",
+                f"inflow velocity {v.tolist()} at t = {t:g} does not point into the domain; "
+                f"allowed: {comp} {'>' if strict else '>='} 0 (inward normal component)",
+            )
+        return v
+
+    def velocity(self, t):
+        return np.broadcast_to(self._u_at(t), self.p["x"].shape)
+
+    def bind(self, scheme) -> None:
+        super().bind(scheme)
+        #: density and mass of a new particle: the fluid's initial ones
+        self.rho_new = float(np.median(scheme.state["rho"]))
+        self.m_new = float(np.median(scheme.state["m"]))
+        x = np.concatenate([self._layer((k + 0.5) * self.dx) for k in range(self.layers)])
+        self._check_walls(scheme, x)
+        n = len(x)
+        self.p = {
+            "x": x,
+            "u": np.array(self.velocity(0.0)[:1].repeat(n, axis=0)),
+            "rho": np.full(n, self.rho_new),
+            "m": np.full(n, self.m_new),
+            "id": scheme.ids.allocate(n),
+        }
+
+    def transfer(self, t, fluid, ids) -> dict:
+        r"""Particles that crossed into the fluid (returned), then a new layer if one is due.
+
+        A layer is created at :math:`s_{\max} - \Delta x` when it fits in the
+        buffer (:math:`s_{\max}` the depth of the rearmost particle), so the
+        buffer keeps its depth :math:`D` up to one spacing.
+        """
+        s = self.normal_coord(self.p["x"])
+        out = s <= 0.0
+        moved = _take(self.p, out)
+        self.p = _take(self.p, ~out)
+        self.counts["n_in"] += len(moved["m"])
+        self.masses["mass_in"] += float(np.sum(moved["m"]))
+        s = s[~out]
+        back = float(s.max()) if s.size else 0.0
+        while back + self.dx < self.depth:
+            back += self.dx
+            x = self._layer(back)
+            n = len(x)
+            new = {
+                "x": x,
+                "u": np.array(np.broadcast_to(self._u_at(t), (n, 2))),
+                "rho": np.full(n, self.rho_new),
+                "m": np.full(n, self.m_new),
+                "id": ids.allocate(n),
+            }
+            self.p = _join(self.p, new)
+            self.counts["n_created"] += n
+            self.masses["mass_created"] += float(np.sum(new["m"]))
+        self.extrapolate(fluid)
+        return moved
+
+    def extrapolate(self, fluid) -> None:
+        """Buffer density = mean fluid density within ``r_c`` of the plane (zero gradient)."""
+        s = -self.normal_coord(fluid["x"])
+        near = (s > 0.0) & (s < self.rc)
+        if np.any(near):
+            self.p["rho"] = np.full(len(self), float(np.mean(fluid["rho"][near])))
+
+
+class OutflowBuffer(OpenBoundary):
+    r"""Outflow buffer: prescribed pressure, velocity frozen at the crossing.
+
+    Parameters
+    ----------
+    position, span, axis, side, depth, name
+        See :class:`OpenBoundary` (default ``side="upper"``: outflow at the
+        upper end of ``axis``).
+    pressure : float, optional
+        Outlet pressure :math:`p_{\rm out}` of (3-1) (default the scheme's
+        :math:`p_0`, i.e. :math:`\rho = \rho_0`).
+    """
+
+    kind = "outflow"
+
+    def __init__(self, position, span, axis=0, side="upper", depth=None, name=None, pressure=None):
+        super().__init__(position, span, axis, side, depth, name)
+        if pressure is not None and not math.isfinite(float(pressure)):
+            raise ConfigError("pressure", f"got {pressure!r}; allowed: a finite number")
+        self.pressure = pressure
+
+    def bind(self, scheme) -> None:
+        super().bind(scheme)
+        p = self.eos.p0 if self.pressure is None else float(self.pressure)
+        self.rho_out = float(self.eos.density(np.array([p]))[0])
+        self._check_walls(scheme, self._layer(0.5 * self.depth))
+
+    def transfer(self, t, fluid) -> np.ndarray:
+        """Remove particles past the far end; take over ``fluid`` particles that crossed.
+
+        Returns the boolean mask of the fluid particles taken.
+        """
+        s = self.normal_coord(self.p["x"])
+        gone = s > self.depth
+        self.counts["n_removed"] += int(np.count_nonzero(gone))
+        self.masses["mass_removed"] += float(np.sum(self.p["m"][gone]))
+        self.p = _take(self.p, ~gone)
+        x = fluid["x"]
+        lo, hi = self.span
+        tr = x[:, 1 - self.axis]
+        cross = (self.normal_coord(x) >= 0.0) & (tr >= lo) & (tr <= hi)
+        if np.any(cross):
+            new = _take({k: fluid[k] for k in _KEYS}, cross)
+            new["rho"] = np.full(len(new["m"]), self.rho_out)
+            self.p = _join(self.p, new)
+            self.counts["n_out"] += len(new["m"])
+            self.masses["mass_out"] += float(np.sum(new["m"]))
+        return cross
