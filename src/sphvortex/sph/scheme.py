@@ -392,13 +392,13 @@ class WCSPH(Model):
             if n_in:
                 raise ConfigError("walls", f"{n_in} fluid particles start inside a solid wall")
         self._open: list[OpenBoundary] = list(open_boundaries or ())
-        names = [b.name for b in self._open]
         for b in self._open:
             if not isinstance(b, (InflowBuffer, OutflowBuffer)):
                 raise ConfigError(
                     "open_boundaries",
                     f"expected InflowBuffer or OutflowBuffer objects, got {type(b).__name__}",
                 )
+        names = [b.name for b in self._open]
         if len(set(names)) != len(names) or {"fluid", "ghosts"} & set(names):
             raise ConfigError(
                 "open_boundaries", f"names must be distinct and not fluid/ghosts, got {names}"

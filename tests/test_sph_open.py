@@ -1,0 +1,175 @@
+"""SPH open boundaries: inflow and outflow buffers (Federico et al. 2012)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import sphvortex as sv
+from sphvortex.cli import main
+from sphvortex.core.geometry import Rectangle
+from sphvortex.errors import ConfigError
+from sphvortex.io.hdf5 import read_snapshot, write_snapshot
+from sphvortex.sph import Domain, Particles, box_lattice, schemes
+from sphvortex.sph.ghosts import Wall
+from sphvortex.sph.open_boundaries import InflowBuffer, OutflowBuffer
+
+CFG = {
+    "nx": 8,
+    "length": 1.0,
+    "re": 100.0,
+    "mach": 0.1,
+    "ramp": 0.0,
+    "integrator": "rk4",
+    "scheme": "delta",
+}
+
+
+def _case_model(**over):
+    return sv.cases["sph-channel-flow"]().build({**CFG, **over})
+
+
+def _run(model, steps, t=0.0, k0=0, dt=None):
+    dt = dt or model.stable_dt(0.0)
+    for k in range(k0, k0 + steps):
+        model.step(t, dt, k)
+        t += dt
+    return t
+
+
+def _all(model):
+    """Fluid and buffer arrays joined."""
+    groups = [model.state, *(b.p for b in model._open)]
+    return {k: np.concatenate([g[k] for g in groups]) for k in ("x", "m", "id")}
+
+
+def test_mass_bookkeeping_and_creation_ids():
+    model = _case_model()
+    a0 = _all(model)
+    m0, mf0 = float(np.sum(a0["m"])), float(np.sum(model.state["m"]))
+    next0 = model.ids.next_id
+    _run(model, 120)
+    model.reorder()
+    d = model.diagnostics(0.0)
+    assert d["n_created"] > 100 and d["n_removed"] > 50
+    created = d["inflow_mass_created"]
+    removed = d["outflow_mass_removed"]
+    a = _all(model)
+    # total mass changes by created - removed, fluid mass by entered - left, to round-off
+    assert abs(float(np.sum(a["m"])) - m0 - (created - removed)) <= 1e-12 * m0
+    dm_fluid = float(np.sum(model.state["m"])) - mf0
+    assert abs(dm_fluid - (d["inflow_mass_in"] - d["outflow_mass_out"])) <= 1e-12 * m0
+    assert d["n_lost"] == 0 and d["n_outside"] == 0
+    assert len(a["id"]) == len(a0["id"]) + d["n_created"] - d["n_removed"]
+    ids = a["id"]
+    assert np.unique(ids).size == ids.size
+    assert ids.max() == model.ids.next_id - 1 and model.ids.next_id == next0 + d["n_created"]
+    # creation order: a later layer (larger ids) lies upstream of an earlier one,
+    # in the fluid (reordered) and in the buffer alike
+    rows = len(model._open[0].rows)
+    late = ids >= len(a0["id"]) - rows * model._open[0].layers
+    layer = (ids[late] - ids[late].min()) // rows
+    xs = a["x"][late, 0]
+    mean_x = np.array([xs[layer == k].mean() for k in np.unique(layer)])
+    assert mean_x.size > 15
+    assert np.all(np.diff(mean_x) < -0.9 * model.dx)
+    # layers enter at U: the newest layer is within one spacing of the buffer's back
+    assert xs[layer == layer.max()].min() < -model._open[0].depth + model.dx + 1e-12
+
+
+def test_steady_channel_flux_balance_and_uniform_velocity(tmp_path):
+    out = tmp_path / "run"
+    argv = ["run", "sph-channel-flow", "-q", "-d", str(out), "--nx", "10", "--length", "1"]
+    argv += ["--ramp", "1", "--tf", "4"]
+    assert main(argv) == 0
+    figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
+    ratio = figs["mass_flux_ratio"]["value"]
+    assert abs(ratio - 1.0) < 0.01, ratio
+    assert abs(figs["mass_flux_in"]["value"] - 1.0) < 0.01
+    assert figs["velocity_deviation"]["value"] < 0.05
+    assert figs["particles_lost"]["value"] == 0.0
+    d = sv.RunDir(out).diagnostics()
+    assert d["n_removed"][-1] > 0
+    # the buffers are snapshot groups of their own
+    _, groups = sv.RunDir(out).read(sv.RunDir(out).snapshots()[-1])
+    assert {"fluid", "ghosts", "inflow", "outflow"} <= set(groups)
+    assert len(groups["inflow"]["x"]) == 40 and len(groups["outflow"]["x"]) > 0
+
+
+def test_restart_with_creation_and_removal_is_bit_identical(tmp_path):
+    ref = _case_model(ramp=0.3)
+    dt = ref.stable_dt(0.0)
+    _run(ref, 120, dt=dt)
+    first = _case_model(ramp=0.3)
+    t = _run(first, 60, dt=dt)
+    d = first.diagnostics(t)
+    assert d["n_created"] > 0 and d["n_removed"] > 0
+    path = tmp_path / "ckpt.h5"
+    write_snapshot(path, {"model": first.checkpoint_state()}, {"t": t})
+    _, groups = read_snapshot(path)
+    again = _case_model(ramp=0.3)
+    again.restore_state(groups["model"])
+    _run(again, 60, t=t, k0=60, dt=dt)
+    assert again.diagnostics(t)["n_removed"] > d["n_removed"]
+    for key in ("x", "u", "rho", "m", "id"):
+        np.testing.assert_array_equal(again.state[key], ref.state[key], err_msg=key)
+        for b, c in zip(again._open, ref._open, strict=True):
+            np.testing.assert_array_equal(b.p[key], c.p[key], err_msg=f"{b.name} {key}")
+    assert again.ids.next_id == ref.ids.next_id
+    assert again.diagnostics(0.0) == ref.diagnostics(0.0)
+
+
+def _parts(H=1.0, L=1.0, dx=0.125):
+    lat = box_lattice([0.0, 0.0], [L, H], dx)
+    fluid = Particles(lat.x, lat.volume, u=(1.0, 0.0))
+    walls = [
+        Wall(Rectangle([-3, -H], [L + 3, 0.0]), slip="free-slip", name="bottom"),
+        Wall(Rectangle([-3, H], [L + 3, 2 * H]), slip="free-slip", name="top"),
+    ]
+    return fluid, walls, Domain([-2.0, -H], [L + 2.0, 2 * H])
+
+
+def _build(bounds, domain=None):
+    fluid, walls, dom = _parts()
+    return schemes["delta"](
+        fluid,
+        domain or dom,
+        walls=walls,
+        ghost_lattice=("square", 0.125, (0.0, 0.0)),
+        open_boundaries=bounds,
+        c0=10.0,
+    )
+
+
+@pytest.mark.parametrize(
+    "make, parameter, allowed",
+    [
+        (lambda: [InflowBuffer(0.0, (0, 1), (-1.0, 0.0))], "velocity", "allowed: +u_x > 0"),
+        (lambda: [InflowBuffer(0.0, (0, 1), (0.0, 1.0))], "velocity", "allowed: +u_x > 0"),
+        (lambda: [InflowBuffer(0.0, (-0.5, 1), (1.0, 0.0))], "span", "between the walls"),
+        (lambda: [OutflowBuffer(1.0, (0, 1.5))], "span", "between the walls"),
+        (lambda: [InflowBuffer(0.5, (0, 1), (1.0, 0.0))], "open_boundaries", "inner side"),
+        (lambda: [InflowBuffer(0.0, (0, 1), (1.0, 0.0), depth=0.1)], "depth", ">= the kernel"),
+        (lambda: [OutflowBuffer(1.0, (0, 1), side="up")], "side", "lower, upper"),
+        (lambda: [InflowBuffer(0.0, (1, 0), (1.0, 0.0))], "span", "lo < hi"),
+        (lambda: ["inflow"], "open_boundaries", "InflowBuffer or OutflowBuffer"),
+    ],
+)
+def test_bad_open_boundaries_are_rejected(make, parameter, allowed):
+    with pytest.raises(ConfigError) as exc:
+        _build(make())
+    assert exc.value.parameter == parameter
+    assert allowed in str(exc.value)
+
+
+def test_buffer_outside_the_domain_and_outward_ramp_are_rejected():
+    with pytest.raises(ConfigError) as exc:
+        _build([OutflowBuffer(1.0, (0, 1))], domain=Domain([-2.0, -1.0], [1.2, 2.0]))
+    assert exc.value.parameter == "domain" and "[1, 1.5]" in str(exc.value)
+    # a velocity law that turns outward is stopped when it does
+    model = _build([InflowBuffer(0.0, (0, 1), lambda t: (1.0 - 100.0 * t, 0.0))])
+    with pytest.raises(ConfigError) as exc:
+        _run(model, 2, dt=0.01)
+    assert exc.value.parameter == "velocity" and "+u_x >= 0" in str(exc.value)
