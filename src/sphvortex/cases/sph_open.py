@@ -147,7 +147,11 @@ class ChannelFlow(Case):
         src = "slope of the cumulative mass over the second half of the run"
         return [
             Figure(
-                "mass_flux_ratio", f_out / f_in, 1.0, self._tol["flux"], source=f"out/in, {src}"
+                "mass_flux_ratio",
+                f_out / f_in if f_in else float("nan"),
+                1.0,
+                self._tol["flux"],
+                source=f"out/in, {src}",
             ),
             Figure("mass_flux_in", f_in, ref, self._tol["flux"], relative=True, source=src),
             Figure("mass_flux_out", f_out, ref, self._tol["flux"], relative=True, source=src),
