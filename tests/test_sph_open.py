@@ -173,3 +173,23 @@ def test_buffer_outside_the_domain_and_outward_ramp_are_rejected():
     with pytest.raises(ConfigError) as exc:
         _run(model, 2, dt=0.01)
     assert exc.value.parameter == "velocity" and "+u_x >= 0" in str(exc.value)
+
+
+def test_cli_restart_and_vtk_with_changing_particle_counts(tmp_path):
+    """Checkpoint files, restart and VTK through the run machinery, counts changing."""
+    base = ["run", "sph-channel-flow", "-q", "--nx", "8", "--length", "1", "--ramp", "0.3"]
+    base += ["--tf", "1.2", "--output-dt", "0.4"]
+    ref, part = tmp_path / "ref", tmp_path / "part"
+    assert main([*base, "-d", str(ref), "--vtk"]) == 0
+    assert main([*base, "-d", str(part), "--max-steps", "40"]) == 0
+    assert main([*base, "-d", str(part), "--restart", "latest", "--max-steps", "10000"]) == 0
+    a, b = sv.RunDir(ref), sv.RunDir(part)
+    (ta, ga), (tb, gb) = a.read(a.snapshots()[-1]), b.read(b.snapshots()[-1])
+    assert float(ta["t"]) == float(tb["t"]) == 1.2
+    for g in ("fluid", "inflow", "outflow"):
+        for k in ga[g]:
+            np.testing.assert_array_equal(np.asarray(gb[g][k]), np.asarray(ga[g][k]), f"{g} {k}")
+    d = a.diagnostics()
+    assert d["n_removed"][-1] > 0 and d["n_created"][-1] > 0
+    vtu = sorted((ref / "vtk").glob("*_outflow.vtu"))
+    assert vtu and vtu[-1].stat().st_size > 1000
