@@ -22,6 +22,7 @@ CFG = {
     "re": 100.0,
     "mach": 0.1,
     "ramp": 0.0,
+    "outflow_velocity": "extrapolated",
     "integrator": "rk4",
     "scheme": "delta",
 }
@@ -153,6 +154,7 @@ def _build(bounds, domain=None):
         (lambda: [InflowBuffer(0.5, (0, 1), (1.0, 0.0))], "open_boundaries", "inner side"),
         (lambda: [InflowBuffer(0.0, (0, 1), (1.0, 0.0), depth=0.1)], "depth", ">= the kernel"),
         (lambda: [OutflowBuffer(1.0, (0, 1), side="up")], "side", "lower, upper"),
+        (lambda: [OutflowBuffer(1.0, (0, 1), velocity="zero")], "velocity", "frozen, extrapol"),
         (lambda: [InflowBuffer(0.0, (1, 0), (1.0, 0.0))], "span", "lo < hi"),
         (lambda: ["inflow"], "open_boundaries", "InflowBuffer or OutflowBuffer"),
     ],

@@ -63,6 +63,13 @@ class ChannelFlow(Case):
         Param("re", 100.0, "Reynolds number U H / nu", float, 0.01, 1e6),
         Param("mach", 0.1, "U / c0", float, 0.0, 0.5, low_open=True),
         Param(
+            "outflow_velocity",
+            "extrapolated",
+            "outflow buffer velocity: frozen at the crossing or extrapolated from the fluid",
+            str,
+            choices=("frozen", "extrapolated"),
+        ),
+        Param(
             "ramp",
             2.0,
             "start from rest, inflow speed U sin^2(pi t / 2T) up to T = ramp (0: start uniform)",
@@ -113,7 +120,7 @@ class ChannelFlow(Case):
         ]  # fmt: skip
         bounds = [
             InflowBuffer(0.0, (0.0, H), inflow if T > 0.0 else (U, 0.0), name="inflow"),
-            OutflowBuffer(L, (0.0, H), side="upper", name="outflow"),
+            OutflowBuffer(L, (0.0, H), name="outflow", velocity=cfg["outflow_velocity"]),
         ]
         params = {"c0": U / cfg["mach"], "rho0": self.rho0, "nu": U * H / cfg["re"]}
         return schemes.get(scheme, "scheme")(

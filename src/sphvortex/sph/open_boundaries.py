@@ -36,11 +36,14 @@ change set:
     order whatever the array order.
 :class:`OutflowBuffer`
     a fluid particle that crossed :math:`x_b` becomes a buffer particle
-    with its velocity frozen and the density of the prescribed outlet
-    pressure :math:`p_{\rm out}` (Federico et al. prescribe the pressure at
-    the outlet and extrapolate the velocity; a frozen velocity is their
-    simpler variant, exact for a uniform outflow); it is removed, and
-    counted, when it leaves the buffer's far end :math:`x_b + D`.
+    with the density of the prescribed outlet pressure :math:`p_{\rm out}`
+    and, as Federico et al. do, a velocity extrapolated from the fluid
+    (zero normal gradient: the section mean within :math:`r_c` upstream,
+    refreshed after every step; ``velocity="frozen"`` keeps the crossing
+    velocity instead, which in the channel case lets the quarter-wave
+    acoustic mode of the channel ring at ±7 % of U at nx = 40, against
+    ±0.7 % extrapolated); it is removed, and counted, when it leaves the
+    buffer's far end :math:`x_b + D`.
 
 Every particle that enters or leaves the fluid or the buffers is counted
 with its mass (:meth:`OpenBoundary.diagnostics`): nothing is lost silently.
@@ -58,6 +61,7 @@ __all__ = ["InflowBuffer", "OpenBoundary", "OutflowBuffer"]
 
 _KEYS = ("x", "u", "rho", "m", "id")
 _SIDES = ("lower", "upper")
+_OUT_VELOCITY = ("frozen", "extrapolated")
 
 
 def _empty(dim):
@@ -102,6 +106,8 @@ class OpenBoundary:
     """
 
     kind = "open"
+    #: what crosses this boundary, counted with its mass (``n_`` and ``mass_`` columns)
+    crossings: tuple[str, ...] = ()
 
     def __init__(self, position, span, axis=0, side="lower", depth=None, name=None):
         try:
@@ -131,8 +137,8 @@ class OpenBoundary:
         self.name = name or self.kind
         self.dim = 2
         self.p = _empty(2)
-        self.counts = {"n_created": 0, "n_removed": 0, "n_in": 0, "n_out": 0}
-        self.masses = {"mass_created": 0.0, "mass_removed": 0.0, "mass_in": 0.0, "mass_out": 0.0}
+        self.counts = {f"n_{c}": 0 for c in self.crossings}
+        self.masses = {f"mass_{c}": 0.0 for c in self.crossings}
 
     # ---- setup ---------------------------------------------------------
     def bind(self, scheme) -> None:
@@ -274,6 +280,7 @@ class InflowBuffer(OpenBoundary):
     """
 
     kind = "inflow"
+    crossings = ("created", "in")
 
     def __init__(self, position, span, velocity, axis=0, side="lower", depth=None, name=None):
         super().__init__(position, span, axis, side, depth, name)
@@ -361,7 +368,7 @@ class InflowBuffer(OpenBoundary):
 
 
 class OutflowBuffer(OpenBoundary):
-    r"""Outflow buffer: prescribed pressure, velocity frozen at the crossing.
+    r"""Outflow buffer: prescribed pressure, velocity extrapolated (or frozen at the crossing).
 
     Parameters
     ----------
@@ -371,15 +378,36 @@ class OutflowBuffer(OpenBoundary):
     pressure : float, optional
         Outlet pressure :math:`p_{\rm out}` of (3-1) (default the scheme's
         :math:`p_0`, i.e. :math:`\rho = \rho_0`).
+    velocity : {"frozen", "extrapolated"}
+        ``"frozen"``: each particle keeps the velocity it crossed with;
+        ``"extrapolated"``: after every step all take the mean velocity of
+        the fluid within :math:`r_c` upstream of the plane (zero normal
+        gradient, section mean, as for the inflow density).
     """
 
     kind = "outflow"
+    crossings = ("out", "removed")
 
-    def __init__(self, position, span, axis=0, side="upper", depth=None, name=None, pressure=None):
+    def __init__(
+        self,
+        position,
+        span,
+        axis=0,
+        side="upper",
+        depth=None,
+        name=None,
+        pressure=None,
+        velocity="extrapolated",
+    ):
         super().__init__(position, span, axis, side, depth, name)
         if pressure is not None and not math.isfinite(float(pressure)):
             raise ConfigError("pressure", f"got {pressure!r}; allowed: a finite number")
         self.pressure = pressure
+        if velocity not in _OUT_VELOCITY:
+            raise ConfigError(
+                "velocity", f"got {velocity!r}; allowed: one of {', '.join(_OUT_VELOCITY)}"
+            )
+        self.velocity_mode = velocity
 
     def bind(self, scheme) -> None:
         super().bind(scheme)
@@ -407,4 +435,10 @@ class OutflowBuffer(OpenBoundary):
             self.p = _join(self.p, new)
             self.counts["n_out"] += len(new["m"])
             self.masses["mass_out"] += float(np.sum(new["m"]))
+        if self.velocity_mode == "extrapolated" and len(self):
+            s = -self.normal_coord(x)
+            near = (s > 0.0) & (s < self.rc) & ~cross
+            if np.any(near):
+                um = fluid["u"][near].mean(axis=0)
+                self.p["u"] = np.array(np.broadcast_to(um, self.p["u"].shape))
         return cross
