@@ -89,7 +89,7 @@ def test_steady_channel_flux_balance_and_uniform_velocity(tmp_path):
     ratio = figs["mass_flux_ratio"]["value"]
     assert abs(ratio - 1.0) < 0.01, ratio
     assert abs(figs["mass_flux_in"]["value"] - 1.0) < 0.01
-    assert figs["velocity_deviation"]["value"] < 0.05
+    assert figs["velocity_deviation"]["value"] < 0.03
     assert figs["particles_lost"]["value"] == 0.0
     d = sv.RunDir(out).diagnostics()
     assert d["n_removed"][-1] > 0

@@ -52,7 +52,7 @@ class ChannelFlow(Case):
         "outflow buffer at x = L (SPH open boundaries, Federico et al. 2012): mass flux "
         "in vs out, velocity uniformity, particle bookkeeping."
     )
-    runtime = "~1 min at nx=20, L=2, tf=10 (one thread)"
+    runtime = "~35 s at nx=20, ~3 min at nx=40 (L=2, tf=10, one thread)"
     time_unit = "H/U"
     methods = ("sph",)
     default_scheme = "delta"
@@ -85,8 +85,10 @@ class ChannelFlow(Case):
     U = 1.0
     rho0 = 1.0
     #: tolerances: flux balance 1% (the issue's figure); the velocity bound is
-    #: the measured deviation with a margin (docs/validation.md)
-    _tol = {"flux": 0.01, "u_dev": 0.05}
+    #: the measured largest deviation over the second half (1.0 % at nx = 10,
+    #: L = 1; 1.7 % at nx = 20 and 1.2 % at nx = 40, L = 2; docs/validation.md)
+    #: with a margin
+    _tol = {"flux": 0.01, "u_dev": 0.03}
 
     def validate(self, cfg):
         name = cfg.get("scheme") or self.default_scheme
@@ -147,10 +149,18 @@ class ChannelFlow(Case):
         d = run.diagnostics()
         f_in, f_out = self.fluxes(d)
         ref = self.rho0 * self.U * self.H
-        attrs, groups = run.read(run.snapshots()[-1])
-        t = float(attrs["t"])
-        u = np.asarray(groups["fluid"]["u"])
-        dev = float(np.max(np.hypot(u[:, 0] - self.U, u[:, 1]))) / self.U
+        # the channel's acoustic modes ring on (no non-reflecting treatment):
+        # the largest deviation over the second half, not one phase of them
+        snaps = []
+        for path in run.snapshots():
+            attrs, groups = run.read(path)
+            snaps.append((float(attrs["t"]), np.asarray(groups["fluid"]["u"])))
+        t_end = snaps[-1][0]
+        dev = max(
+            float(np.max(np.hypot(u[:, 0] - self.U, u[:, 1]))) / self.U
+            for t, u in snaps
+            if t >= 0.5 * t_end
+        )
         src = "slope of the cumulative mass over the second half of the run"
         return [
             Figure(
@@ -167,7 +177,7 @@ class ChannelFlow(Case):
                 dev,
                 0.0,
                 self._tol["u_dev"],
-                source=f"max |u - U| / U over the fluid at t = {t:.3g}",
+                source=f"max |u - U| / U over the fluid, snapshots t >= {0.5 * t_end:.3g}",
             ),
             Figure(
                 "particles_lost",
