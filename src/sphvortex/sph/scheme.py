@@ -720,9 +720,11 @@ class WCSPH(Model):
     def open_diagnostics(self) -> dict[str, float]:
         r"""Particle and mass bookkeeping of the open boundaries.
 
-        ``n_fluid``; per buffer ``{name}_n``, ``{name}_mass``, the counts and
-        masses created (inflow), entered into the fluid (``_in``), left the
-        fluid (``_out``) and removed (outflow), cumulative; ``n_lost``, the
+        ``n_fluid``; per buffer ``{name}_n``, ``{name}_mass``, and the
+        cumulative counts and masses crossing it: ``_n_created``,
+        ``_n_in`` (entered the fluid) of an inflow, ``_n_out`` (left the
+        fluid), ``_n_removed`` of an outflow, with ``_mass_*`` alike;
+        ``n_created``, ``n_removed`` over all buffers; ``n_lost``, the
         particles unaccounted for (initial total + created - removed -
         present, 0 unless a particle vanished); ``n_outside``, fluid
         particles on the buffer side of an open boundary (backflow); and
@@ -735,10 +737,10 @@ class WCSPH(Model):
         n_outside = 0
         for b in self._open:
             out.update(b.diagnostics())
-            created += b.counts["n_created"]
-            removed += b.counts["n_removed"]
-            m_in += b.masses["mass_in"]
-            m_out += b.masses["mass_out"]
+            created += b.counts.get("n_created", 0)
+            removed += b.counts.get("n_removed", 0)
+            m_in += b.masses.get("mass_in", 0.0)
+            m_out += b.masses.get("mass_out", 0.0)
             n_outside += int(np.count_nonzero(b.normal_coord(self.state["x"]) > 0.0))
         out["n_created"] = created
         out["n_removed"] = removed
