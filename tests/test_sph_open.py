@@ -195,3 +195,25 @@ def test_cli_restart_and_vtk_with_changing_particle_counts(tmp_path):
     assert d["n_removed"][-1] > 0 and d["n_created"][-1] > 0
     vtu = sorted((ref / "vtk").glob("*_outflow.vtu"))
     assert vtu and vtu[-1].stat().st_size > 1000
+
+
+def test_open_boundaries_without_walls_periodic_across():
+    """The buffers alone (no ghosts), periodic across the opening: uniform flow from rest."""
+    H, L = 1.2, 1.0
+    lat = box_lattice([0.0, 0.0], [L, H], 0.1)
+    domain = Domain([-1.0, 0.0], [2.0, H], periodic=(False, True))
+
+    def ramp(t):
+        return (np.sin(0.5 * np.pi * min(t, 1.0)) ** 2, 0.0)
+
+    bounds = [InflowBuffer(0.0, (0.0, H), ramp), OutflowBuffer(L, (0.0, H))]
+    model = schemes["delta"](
+        Particles(lat.x, lat.volume), domain, open_boundaries=bounds, c0=10.0, nu=0.01
+    )
+    dt = model.stable_dt(0.0)
+    _run(model, 300, dt=dt)
+    d = model.diagnostics(300 * dt)
+    assert d["n_lost"] == 0 and d["n_removed"] > 300
+    assert abs(d["mass_out"] / d["mass_in"] - 1.0) < 0.01
+    # measured 6e-4 at t = 4
+    assert np.max(np.abs(model.state["u"] - [1.0, 0.0])) < 0.01
