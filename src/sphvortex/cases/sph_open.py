@@ -187,3 +187,46 @@ class ChannelFlow(Case):
                 source="initial + created - removed - present, every step",
             ),
         ]
+
+    def plot(self, run):
+        """``channel_flow.png``: cumulative masses, channel-mean velocity, particles by id."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        d = run.diagnostics()
+        if len(d.get("t", ())) < 2:
+            return []
+        t = d["t"]
+        fig, axes = plt.subplots(1, 3, figsize=(14, 3.8))
+        ax = axes[0]
+        ax.plot(t, d["mass_in"], label="entered at x = 0")
+        ax.plot(t, d["mass_out"], "--", label="left at x = L")
+        ax.plot(t, d["outflow_mass_removed"], ":", label="removed (buffer end)")
+        ax.set_xlabel("t [H/U]")
+        ax.set_title("cumulative mass through the openings")
+        ax.legend()
+        ax = axes[1]
+        ax.plot(t, d["momentum_x"] / d["mass"] / self.U)
+        ax.set_xlabel("t [H/U]")
+        ax.set_title("channel-mean u / U")
+        ax = axes[2]
+        attrs, groups = run.read(run.snapshots()[-1])
+        sets = [(n, mk) for n, mk in (("fluid", "o"), ("inflow", "s"), ("outflow", "^"))
+                if n in groups and len(groups[n]["x"])]  # fmt: skip
+        ids = np.concatenate([np.asarray(groups[n]["id"]) for n, _ in sets])
+        scale = {"cmap": "viridis", "vmin": ids.min(), "vmax": ids.max(), "s": 3}
+        for name, marker in sets:
+            x = np.asarray(groups[name]["x"])
+            sc = ax.scatter(
+                x[:, 0], x[:, 1], c=np.asarray(groups[name]["id"]), marker=marker, **scale
+            )
+        fig.colorbar(sc, ax=ax, label="particle id (creation order)")
+        ax.set_aspect("equal")
+        ax.set_title(f"fluid (o), inflow (s), outflow (^) at t = {float(attrs['t']):.3g}")
+        fig.tight_layout()
+        path = run.plots / "channel_flow.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return [path]
