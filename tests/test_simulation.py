@@ -110,7 +110,8 @@ def test_max_steps_stop_gives_provisional_figures(tmp_run, capsys):
     summary = json.loads((tmp_run / "summary.json").read_text())
     assert summary["reached_tf"] is False and summary["passed"] is False
     assert "provisional" in summary["note"] and "provisional" in capsys.readouterr().out
-    assert _run(tmp_run, "--restart", "latest", "--max-steps", "10000") == 0
+    # the restart continues to tf: the first invocation's --max-steps is not carried over
+    assert _run(tmp_run, "--restart", "latest") == 0
     summary = json.loads((tmp_run / "summary.json").read_text())
     assert summary["reached_tf"] is True and summary["passed"] is True
 

@@ -54,6 +54,8 @@ def run(
 
         if (outdir / "config.toml").is_file():
             toml_layer = read_toml(outdir / "config.toml")
+            # max_steps stops one invocation: a restart continues to tf unless given again
+            toml_layer.pop("max_steps", None)
     cfg = resolve(c, toml_layer, params)
     environment_threads(cfg["threads"])
     logging.getLogger("sphvortex").addHandler(logging.NullHandler())

@@ -134,6 +134,8 @@ def cmd_run(argv: list[str]) -> int:
         saved = outdir / "config.toml"
         if saved.is_file():
             toml_layer = read_toml(saved)
+            # --max-steps stops one invocation: a restart continues to tf unless given again
+            toml_layer.pop("max_steps", None)
             if toml_layer.get("case") not in (None, case.name):
                 raise ConfigError(
                     "restart",
