@@ -41,6 +41,8 @@ RUNS = {
         "vortex-pair --kind co",
         "vortex-pair --kind counter",
         "impulsive-cylinder",
+        "impulsive-cylinder --re 550 --resolution 200 --dt 0.01 --tf 3.5 --threads 1",
+        "impulsive-cylinder --re 3000 --resolution 400 --dt 0.01 --tf 3 --threads 1",
         "kirchhoff-ellipse --method vm",
         "cylinder --re 100 --threads 1",
         "cylinder --re 140 --threads 1",
@@ -58,6 +60,7 @@ RUNS = {
         "cavity --nx 30",
         "cavity --re 1000 --nx 60 --tf 40 --output-dt 5",
         "moving-cylinder --nr 16",
+        "sph-channel-flow --nx 40",
         "sph-packing",
     ],
 }
