@@ -214,3 +214,20 @@ def test_cavity_picks_ghia_table_by_reynolds_number(tmp_path):
     assert f.value == pytest.approx(float(np.max(np.abs(us - ug))), rel=1e-12)
     other, _ = _figures(case, tmp_path / "b", nx=12, re=400.0, tf=0.05, output_dt=0.05)
     assert all(math.isnan(g.value) for g in other.values())
+
+
+def test_moving_cylinder_restart_is_bit_identical(tmp_path):
+    # a moving body's ghosts are a function of t alone: a restart mid-ramp reproduces the
+    # uninterrupted run byte for byte (and continues to tf without repeating --max-steps)
+    from sphvortex.cli import main
+
+    base = ["run", "moving-cylinder", "-q", "--nr", "4", "--tf", "0.1", "--checkpoint-every", "10"]
+    assert main([*base, "-d", str(tmp_path / "a")]) == 0
+    assert main([*base, "-d", str(tmp_path / "b"), "--max-steps", "20"]) == 0
+    assert (
+        main(["run", "moving-cylinder", "-q", "-d", str(tmp_path / "b"), "--restart", "latest"])
+        == 0
+    )
+    a = (tmp_path / "a" / "diagnostics.csv").read_bytes()
+    b = (tmp_path / "b" / "diagnostics.csv").read_bytes()
+    assert a == b and a.count(b"\n") > 30
