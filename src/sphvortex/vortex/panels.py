@@ -923,18 +923,7 @@ class Panels:
         uinf_t = t @ uinf
         rhs = L * (ub_t - uinf_t)
         if u_vortex is not None:
-            uv = np.asarray(u_vortex, dtype=np.float64)
-            if uv.shape == (self.n, 2):
-                rhs -= L * np.sum(uv * t, axis=1)
-            elif uv.ndim == 3 and uv.shape[0] == self.n and uv.shape[2] == 2:
-                _, w = self.quadrature(uv.shape[1])
-                rhs -= np.sum(w * np.einsum("kqd,kd->kq", uv, t), axis=1)
-            else:
-                raise ConfigError(
-                    "u_vortex", f"got shape {uv.shape}; allowed: ({self.n}, 2) or ({self.n}, q, 2)"
-                )
-            if not np.all(np.isfinite(uv)):
-                raise ConfigError("u_vortex", "contains NaN or inf; allowed: finite floats")
+            rhs -= _vortex_tangential_flux(self, u_vortex)
         if om != 0.0:
             # the patch velocity has log-type corners at the vertices: Gauss points, not midpoints
             xq, w = self.quadrature(4)
@@ -1322,18 +1311,7 @@ class BodySet:
         uinf_t = t @ uinf
         rhs = L * (ub_t - uinf_t)
         if u_vortex is not None:
-            uv = np.asarray(u_vortex, dtype=np.float64)
-            if uv.shape == (self.n, 2):
-                rhs -= L * np.sum(uv * t, axis=1)
-            elif uv.ndim == 3 and uv.shape[0] == self.n and uv.shape[2] == 2:
-                _, w = self.quadrature(uv.shape[1])
-                rhs -= np.sum(w * np.einsum("kqd,kd->kq", uv, t), axis=1)
-            else:
-                raise ConfigError(
-                    "u_vortex", f"got shape {uv.shape}; allowed: ({self.n}, 2) or ({self.n}, q, 2)"
-                )
-            if not np.all(np.isfinite(uv)):
-                raise ConfigError("u_vortex", "contains NaN or inf; allowed: finite floats")
+            rhs -= _vortex_tangential_flux(self, u_vortex)
         sol = scipy.linalg.lu_solve(self._factor(), np.concatenate([rhs, -c]), check_finite=False)
         g = sol[: self.n]
         lam = sol[self.n :]
@@ -1398,6 +1376,27 @@ class BodySet:
             k[m] = kb[m] + self.offset[b]
             im[m] = ib[m]
         return k, best, im
+
+
+def _vortex_tangential_flux(panels, u_vortex) -> np.ndarray:
+    r"""Panel integrals :math:`\int_{P_k} u_v\cdot\tau\,ds` of the vortex velocity in (3-15).
+
+    ``u_vortex`` is ``(n, 2)`` (midpoint values, times the panel length) or
+    ``(n, q, 2)`` (values at the ``q`` Gauss points of :meth:`quadrature`);
+    ``panels`` is a :class:`Panels` or a :class:`BodySet`.
+    """
+    n, t, L = panels.n, panels.tangent, panels.length
+    uv = np.asarray(u_vortex, dtype=np.float64)
+    if uv.shape == (n, 2):
+        out = L * np.sum(uv * t, axis=1)
+    elif uv.ndim == 3 and uv.shape[0] == n and uv.shape[2] == 2:
+        _, w = panels.quadrature(uv.shape[1])
+        out = np.sum(w * np.einsum("kqd,kd->kq", uv, t), axis=1)
+    else:
+        raise ConfigError("u_vortex", f"got shape {uv.shape}; allowed: ({n}, 2) or ({n}, q, 2)")
+    if not np.all(np.isfinite(uv)):
+        raise ConfigError("u_vortex", "contains NaN or inf; allowed: finite floats")
+    return out
 
 
 def _tolerance(tol) -> float:
