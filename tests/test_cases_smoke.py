@@ -10,12 +10,18 @@ import sphvortex as sv
 from sphvortex.cli import main
 
 
-@pytest.mark.parametrize("name", sorted(sv.cases))
-def test_case_smoke(name, tmp_path):
+@pytest.mark.parametrize(
+    ("name", "method"), [(n, m) for n in sorted(sv.cases) for m in sv.cases[n].methods]
+)
+def test_case_smoke(name, method, tmp_path):
+    """Every method of every case: the first with ``smoke_args``, others with their own."""
     case = sv.cases[name]
     assert case.description and case.runtime and case.time_unit
     out = tmp_path / name
-    argv = ["run", name, "-q", "-d", str(out), "--max-steps", "3", *case.smoke_args]
+    args = case.smoke_args
+    if method != case.methods[0]:
+        args = ("--method", method, *case.smoke_args_by_method.get(method, case.smoke_args))
+    argv = ["run", name, "-q", "-d", str(out), "--max-steps", "3", *args]
     assert main(argv) == 0
     info = json.loads((out / "run.json").read_text())
     assert info["completed"] is True and info["steps"] == 3

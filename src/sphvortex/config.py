@@ -8,6 +8,7 @@ naming the parameter and what is allowed. Nothing is clamped silently.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import tomllib
 from dataclasses import dataclass
@@ -245,6 +246,7 @@ def resolve(case, toml_values: dict | None = None, cli_values: dict | None = Non
     toml_case = (toml_values or {}).get("case")
     if isinstance(toml_case, str) and toml_case != case.name:
         raise ConfigError("config", f"the file configures case '{toml_case}', not '{case.name}'")
+    given: dict[str, str] = {}
     for layer in (toml_values or {}, cli_values or {}):
         for key, value in layer.items():
             if key in ("case", "sphvortex_version"):
@@ -256,6 +258,24 @@ def resolve(case, toml_values: dict | None = None, cli_values: dict | None = Non
                     f"not a parameter of case '{case.name}'; allowed: {', '.join(params)}",
                 )
             cfg[name] = value
+            given[name] = key
+    # a method may have defaults of its own (SPH steps by CFL, the VM by a fixed dt);
+    # what the user set wins
+    method = params["method"].coerce(cfg["method"])
+    for name, value in getattr(case, "method_defaults", {}).get(method, {}).items():
+        params[name] = dataclasses.replace(params[name], default=value)
+        if name not in given:
+            cfg[name] = value
+    for other, names in getattr(case, "method_params", {}).items():
+        if other == method:
+            continue
+        for name in names:
+            # a TOML file written by an earlier run holds every option: only a value
+            # differing from the default is a request the method cannot honour
+            if name in given and cfg[name] != params[name].default:
+                raise ConfigError(
+                    given[name], f"applies to --method {other} only (this run: --method {method})"
+                )
     out = {name: params[name].coerce(value) for name, value in cfg.items()}
     if out["pfreq"] is not None and out["output_dt"] is not None:
         raise ConfigError("pfreq", "give either --pfreq or --output-dt, not both")

@@ -80,6 +80,14 @@ class Case:
     defaults: dict = {}
     #: extra command-line options for the CI smoke test (a few steps at a tiny size)
     smoke_args: tuple[str, ...] = ()
+    #: the smoke test's options for the other methods (default ``smoke_args``)
+    smoke_args_by_method: dict = {}
+    #: per method, defaults that replace ``defaults`` and the params' own when that
+    #: method runs (unless the user set them), e.g. ``{"sph": {"dt": None}}``
+    method_defaults: dict = {}
+    #: per method, the case options only that method uses; setting one (to other
+    #: than its default) for another method is a ConfigError
+    method_params: dict = {}
 
     def scheme_choices(self, method: str) -> tuple[str, ...]:
         """The ``--scheme`` values this case accepts for ``method`` (first = default)."""

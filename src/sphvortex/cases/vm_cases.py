@@ -121,6 +121,14 @@ def _lamb_oseen_particles(model, gamma: float, centre, age: float):
     return res.x, res.gamma, res.area
 
 
+def _sph_scheme_names() -> tuple[str, ...]:
+    # delta-plus first: its shifting keeps the particles off the strongly curved wall
+    # at D/dx = 10, where plain delta lets them into the cylinder by t = 1.4
+    from ..sph import schemes
+
+    return ("delta-plus", *sorted(n for n in schemes if n != "delta-plus"))
+
+
 def _require_dt(cfg):
     if cfg.get("dt") is None:
         raise ConfigError("dt", "the vortex method needs a fixed time step: give --dt")
@@ -321,10 +329,14 @@ class CylinderFlow(Case):
             return self.build_vm(cfg)
         raise ConfigError("method", f"got {cfg['method']!r}; allowed: {', '.join(self.methods)}")
 
+    def resolution(self, cfg) -> int:
+        """Panels on the cylinder."""
+        return cfg["resolution"]
+
     def build_vm(self, cfg, **kw):
         from ..vortex.panels import Panels
 
-        panels = Panels.circle(0.5 * self.D, cfg["resolution"])
+        panels = Panels.circle(0.5 * self.D, self.resolution(cfg))
         return _vm_model(
             cfg,
             nu=self.nu(cfg["re"]),
@@ -650,19 +662,33 @@ class Cylinder(CylinderFlow):
     """
 
     name = "cylinder"
-    description = "Vortex shedding behind a cylinder: St, mean Cd, Cl amplitude vs references."
-    runtime = "~30 min CPU on one core at Re = 100-140 (2000 steps, 50-60k vortices)"
-    methods = ("vm",)
-    schemes = {"vm": ("viscous",)}
+    description = (
+        "Vortex shedding behind a cylinder, --method vm or sph: St, mean Cd, Cl amplitude "
+        "vs references."
+    )
+    runtime = (
+        "vm: ~30 min CPU on one core at Re = 100-140 (2000 steps, 50-60k vortices); "
+        "sph: ~1 min per D/U at D/dx = 10 (17k particles)"
+    )
+    methods = ("vm", "sph")
+    schemes = {"vm": ("viscous",), "sph": _sph_scheme_names}
+    #: SPH steps by its CFL condition and cannot start impulsively
+    method_defaults = {"sph": {"dt": None, "cfl": 1.5, "start": "smooth", "start_time": 2.0}}
     params = (
         Param("re", 140.0, "Reynolds number UD/ν", float, low=0.0, low_open=True),
         Param(
             "resolution",
-            128,
-            "panels on the cylinder (the paper: 300 at Re = 140, 600 at Re = 1000)",
+            None,
+            "vm: panels on the cylinder (default 128); sph: D/Δx (default 10)",
             int,
-            low=8,
+            low=4,
             high=20_000,
+        ),
+        Param(
+            "paper",
+            False,
+            "the paper's resolution: vm 300 panels at Re <= 500, 600 above; sph D/Δx 140, 200",
+            bool,
         ),
         Param(
             "start",
@@ -691,13 +717,66 @@ class Cylinder(CylinderFlow):
         Param("kick_duration", 1.0, "duration of the pulse [D/U]", float, 0.0, low_open=True),
         Param("periods", 10, "shedding periods analysed", int, low=2, high=1000),
         *_vm_params(drop_tol=1e-8, wake_cut=10.0),
-    )
+        Param("upstream", 4.0, "sph: inflow section this far upstream of the centre [D]", float,
+              1.0, 1000.0),
+        Param("downstream", 10.0, "sph: outflow section this far downstream [D]", float,
+              2.0, 1000.0),
+        Param("width", 12.0, "sph: distance between the free-slip side walls [D]", float,
+              2.0, 1000.0),
+        Param("mach", 0.1, "sph: U / c0", float, 0.0, 0.5, low_open=True),
+        Param("p0", 1.0, "sph: background pressure of (3-1) [ρU²]", float, 0.0, 1e4),
+        Param("streak_fraction", 0.16, "sph: share of the oldest particles drawn as the "
+              "streakline (the paper: 0.7 of 4.4 million)", float, 0.0, 1.0, low_open=True),
+    )  # fmt: skip
+    method_params = {
+        "vm": ("kick_mode", "kick", "kick_start", "kick_duration", "core", "core_ratio",
+               "diffusion", "diffusion_every", "drop_tol", "max_particles", "wake_cut",
+               "fmm_tol", "probes"),
+        "sph": ("upstream", "downstream", "width", "mach", "p0", "streak_fraction"),
+    }  # fmt: skip
     # the validated setting of docs/validation.md: 10 periods of developed shedding by
     # t = 100, the wake kept over 10 D behind the body
     defaults = {"tf": 100.0, "dt": 0.05, "cfl": 1.0, "output_dt": 10.0, "checkpoint_dt": 5.0}
     smoke_args = ("--resolution", "48", "--re", "100", "--dt", "0.05")
+    smoke_args_by_method = {
+        "sph": ("--resolution", "6", "--upstream", "2", "--downstream", "3", "--width", "4")
+    }
+
+    def resolution(self, cfg) -> int:
+        """Panels (vm) or D/Δx (sph): ``--resolution``, the ``--paper`` preset, or the default."""
+        if cfg["paper"]:
+            high = cfg["re"] > 500.0
+            return {"vm": 600 if high else 300, "sph": 200 if high else 140}[cfg["method"]]
+        if cfg["resolution"] is not None:
+            return cfg["resolution"]
+        return {"vm": 128, "sph": 10}[cfg["method"]]
+
+    def validate(self, cfg):
+        if cfg["paper"] and cfg["resolution"] is not None:
+            raise ConfigError("paper", "give either --paper or --resolution, not both")
+        if cfg["method"] == "vm":
+            _require_dt(cfg)
+            if self.resolution(cfg) < 8:
+                raise ConfigError("resolution", f"got {cfg['resolution']}; allowed: >= 8 panels")
+        elif cfg["start"] != "smooth":
+            raise ConfigError(
+                "start", "got 'impulsive'; allowed with --method sph: smooth (the sound waves "
+                "of an impulsive start are of order rho0 c0 U)"
+            )  # fmt: skip
+
+    def sph_layout(self, cfg):
+        from .sph_cylinder import SPHCylinderLayout
+
+        return SPHCylinderLayout(
+            self.D, self.U, self.resolution(cfg), cfg["upstream"], cfg["downstream"], cfg["width"]
+        )
 
     def build(self, cfg):
+        if cfg["method"] == "sph":
+            return self.sph_layout(cfg).model(
+                cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
+                cfg["p0"],
+            )  # fmt: skip
         rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
         return self.build_vm(
             cfg,
@@ -731,6 +810,122 @@ class Cylinder(CylinderFlow):
             ("± Cl amplitude, 2D simulations", tt, None, np.full(2, a), "m:"),
             ("_nolegend_", tt, None, np.full(2, -a), "m:"),
         ]
+
+    # ---- SPH post-processing ----------------------------------------------------------
+    def _sph_fields(self, run, path):
+        """``(t, fluid arrays, layout)`` of an SPH snapshot, with Cp from the inflow pressure."""
+        cfg = self.config_of(run)
+        lay = self.sph_layout(cfg)
+        attrs, groups = run.read(path)
+        f = {k: np.asarray(v) for k, v in groups["fluid"].items()}
+        # the upstream static pressure: the fluid's first two columns behind the inflow
+        inlet = f["x"][:, 0] < lay.x0 + 2.0 * lay.dx
+        p_inf = float(np.mean(f["p"][inlet])) if np.any(inlet) else 0.0
+        f["cp"] = (f["p"] - p_inf) / (0.5 * self.U**2)
+        return float(attrs["t"]), f, lay
+
+    def wake(self, run) -> list[dict]:
+        r"""As :meth:`CylinderFlow.wake`; for SPH from the particles at the wall and on the axis.
+
+        SPH: wall vorticity = mean particle vorticity of the first layer per
+        5° sector (:func:`~sphvortex.cases.sph_cylinder.wall_profile`), axis
+        velocity = mean of the particles within :math:`\Delta x` of the axis.
+        """
+        if self.config_of(run)["method"] != "sph":
+            return super().wake(run)
+        from ..io.atomic import write_text
+        from ..vortex import fields
+        from .sph_cylinder import axis_profile, wall_profile
+
+        rows = []
+        for path in run.snapshots():
+            t, f, lay = self._sph_fields(run, path)
+            if "vorticity" not in f:
+                continue
+            polar, om = wall_profile(f["x"], f["vorticity"], 0.5 * self.D, lay.dx)
+            ok = np.isfinite(om)
+            up, lo = fields.separation_angles(polar[ok], om[ok])
+            s = self.axis[self.axis < lay.x1 - lay.dx]
+            u = axis_profile(f["x"], f["u"], s, lay.dx)
+            lr = (
+                fields.recirculation_length(s, u, 0.5 * self.D)
+                if np.all(np.isfinite(u))
+                else math.nan
+            )
+            rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
+        text = "t,separation_upper_deg,separation_lower_deg,recirculation_length\n" + "".join(
+            f"{r['t']:.10g},{r['separation_upper']:.6g},{r['separation_lower']:.6g},{r['lr']:.6g}\n"
+            for r in rows
+        )
+        write_text(run.path / "wake.csv", text)
+        return rows
+
+    def plot(self, run):
+        """vm: as :meth:`CylinderFlow.plot`; sph: ``wake.png`` (:meth:`plot_sph`) and forces."""
+        if self.config_of(run)["method"] != "sph":
+            return super().plot(run)
+        return self.plot_sph(run) + self.plot_forces(run)
+
+    def plot_sph(self, run):
+        """Vorticity of the particles, the streakline (oldest ids, the paper's Figure 1),
+        Cp(θ) and wall vorticity at the last snapshot; writes ``wake.csv``."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        from .sph_cylinder import binned_field, wall_profile
+
+        snaps = run.snapshots()
+        if not snaps:
+            return []
+        self.wake(run)
+        t, f, lay = self._sph_fields(run, snaps[-1])
+        if "vorticity" not in f:
+            return []
+        cfg = self.config_of(run)
+        (x0, x1), (y0, y1) = self.plot_window
+        window = ((max(x0, lay.x0), min(x1, lay.x1)), (max(y0, lay.y0), min(y1, lay.y1)))
+        fig = plt.figure(figsize=(15, 7.2))
+        grid = fig.add_gridspec(2, 3, width_ratios=[2.6, 1, 1])
+        ax = fig.add_subplot(grid[0, :])
+        ex, ey, om = binned_field(f["x"], f["vorticity"], window, lay.dx)
+        lim = (
+            max(float(np.nanpercentile(np.abs(om), 99.5)), 1e-12) if np.any(np.isfinite(om)) else 1
+        )
+        ax.pcolormesh(ex, ey, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat")
+        ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
+        ax.set_aspect("equal")
+        ax.set_title(f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (cell means)")
+        ax.set_ylabel("y/D")
+        ax = fig.add_subplot(grid[1, 0])
+        ids = f["id"]
+        k = max(int(cfg["streak_fraction"] * len(ids)), 1)
+        old = np.argsort(ids, kind="stable")[:k]
+        ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.6)
+        ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
+        ax.set_xlim(lay.x0, lay.x1)
+        ax.set_ylim(lay.y0, lay.y1)
+        ax.set_aspect("equal")
+        ax.set_title(f"streakline: the {k} oldest particles by creation id")
+        ax.set_xlabel("x/D")
+        for ax, key, title in (
+            (fig.add_subplot(grid[1, 1]), "cp", "Cp(θ), first particle layer"),
+            (fig.add_subplot(grid[1, 2]), "vorticity", "wall vorticity, first layer"),
+        ):
+            polar, v = wall_profile(f["x"], f[key], 0.5 * self.D, lay.dx)
+            # from the front stagnation point (θ = 0 at x < 0), as the VM plot
+            th = np.degrees(np.mod(polar + np.pi, 2.0 * np.pi))
+            o = np.argsort(th)
+            ax.plot(th[o], v[o])
+            ax.axhline(0.0, color="k", lw=0.5)
+            ax.set_xlabel("θ from the front [deg]")
+            ax.set_title(title)
+        fig.tight_layout()
+        out = run.plots / "wake.png"
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        return [out]
 
     def summary(self, run):
         from ..post.signals import shedding

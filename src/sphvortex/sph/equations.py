@@ -43,6 +43,7 @@ __all__ = [
     "shepard",
     "shift_sum",
     "sort_rows",
+    "vorticity_2d",
     "wall_loads_2d",
 ]
 
@@ -825,6 +826,41 @@ def mls_interpolate_2d(
                 val[k, f] = acc[f, 0] / m00 if m00 > 0.0 else 0.0
                 grad[k, f, 0] = 0.0
                 grad[k, f, 1] = 0.0
+
+
+@nb.njit(cache=True, parallel=True)
+def vorticity_2d(kcode, sigma, h, rc2, xt, ut, xs, us, vs, offsets, indices, period, out):
+    r"""Particle vorticity, the SPH curl of the velocity in difference form.
+
+    .. math::
+        \omega_i = \sum_j V_j\,\nabla_i W_{ij}\times(u_j - u_i)
+        = \sum_j V_j \frac{1}{r_{ij}}\frac{dW}{dr}
+          \big(y_{ij}\,u_{ij,x} - x_{ij}\,u_{ij,y}\big),
+
+    the curl of the kernel interpolant of (2-23) with the value at
+    :math:`x_i` subtracted, so a uniform stream gives zero exactly and a
+    rigid rotation :math:`2\Omega` in the bulk. Ghost sources (no-slip
+    mirrored velocity) complete the support at a wall, which gives the wall
+    vorticity of the boundary layer.
+    """
+    inv = sigma / (h * h)
+    c = sigma / h**4
+    p0 = period[0]
+    p1 = period[1]
+    for i in nb.prange(xt.shape[0]):
+        acc = 0.0
+        for k in range(offsets[i], offsets[i + 1]):
+            j = indices[k]
+            xij = _wrap1(xt[i, 0] - xs[j, 0], p0)
+            yij = _wrap1(xt[i, 1] - xs[j, 1], p1)
+            r2 = xij * xij + yij * yij
+            if r2 >= rc2 or r2 == 0.0:
+                continue
+            _, dwij_r = _pair(kcode, r2, h, inv, c)
+            uij_x = ut[i, 0] - us[j, 0]
+            uij_y = ut[i, 1] - us[j, 1]
+            acc += vs[j] * dwij_r * (yij * uij_x - xij * uij_y)
+        out[i] = acc
 
 
 @nb.njit(cache=True, parallel=True)

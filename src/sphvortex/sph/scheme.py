@@ -229,6 +229,13 @@ class WCSPH(Model):
         ghosts, moving kinematically inside a step; particles change set
         between steps, so the fluid's count changes. Their arrays are
         snapshot groups of their own and part of the checkpoint.
+    body_force : callable, optional
+        ``f(t)`` returning a time-dependent body force per unit mass (one
+        value per axis), added to ``gravity``. A flow computed in the frame
+        of a body accelerated at :math:`-a(t)` (a cylinder started from rest
+        in fluid at rest, seen from the cylinder) takes :math:`f = a(t)`,
+        the fictitious force of that frame: the far field then accelerates
+        with the inflow without a pressure gradient along the domain.
     **params
         See :attr:`parameters`; anything else raises :class:`ConfigError`.
 
@@ -309,6 +316,7 @@ class WCSPH(Model):
         walls=(),
         ghost_lattice=None,
         open_boundaries=(),
+        body_force=None,
         **params,
     ):
         super().__init__(integrator, **params)
@@ -353,6 +361,9 @@ class WCSPH(Model):
                 raise ConfigError("gravity", f"need {dim} components, got {len(P['gravity'])}")
             g[:] = P["gravity"]
         self.gravity = g
+        if body_force is not None and not callable(body_force):
+            raise ConfigError("body_force", f"expected a callable f(t), got {body_force!r}")
+        self._body_force = body_force
         # (nu/rho0) * 2(n+2) of (3-6)
         self._visc = 2.0 * (dim + 2) * P["nu"] / P["rho0"]
         self._delta = 0.0
@@ -433,6 +444,15 @@ class WCSPH(Model):
         return self._facs[:nnz]
 
     # ---- physics -------------------------------------------------------
+    def gravity_at(self, t) -> np.ndarray:
+        """Body force per unit mass at ``t``: ``gravity`` plus ``body_force(t)``."""
+        if self._body_force is None:
+            return self.gravity
+        f = np.asarray(self._body_force(t), dtype=np.float64)
+        if f.shape != (self.dim,) or not np.all(np.isfinite(f)):
+            raise ConfigError("body_force", f"f({t:g}) = {f!r}; need {self.dim} finite values")
+        return self.gravity + f
+
     def _pressure_terms(self, rho):
         p = self.eos.pressure(rho)
         return p, p / (rho * rho)
@@ -459,7 +479,7 @@ class WCSPH(Model):
         n_real = xr.shape[0]
         if self.ghosts is not None:
             g = self.ghosts.refresh(
-                t, xr, ur, rhor, mr, self.eos, self.gravity, self._kcode, self.kernel.sigma,
+                t, xr, ur, rhor, mr, self.eos, self.gravity_at(t), self._kcode, self.kernel.sigma,
                 self.h, self.rc, self.params["skin"] * self.rc,
             )  # fmt: skip
         else:
@@ -516,7 +536,8 @@ class WCSPH(Model):
         ddelta = np.empty(n) if self._delta != 0.0 else _NO_FACS
         self._loops[1](
             kc, sigma, h, rc2, x, u, rho, pr, self._grad, x, u, u, rho, m, pr, self._grad,
-            offsets, indices, facs, per, self._visc, self._delta, self.gravity, drho, du, ddelta,
+            offsets, indices, facs, per, self._visc, self._delta, self.gravity_at(t), drho, du,
+            ddelta,
         )  # fmt: skip
         out = {"x": u, "u": du, "rho": drho}
         self._cache = (x, u, rho, t, out, ddelta, None)
@@ -550,7 +571,7 @@ class WCSPH(Model):
         self._loops[1](
             kc, sigma, h, rc2, x, u, rho, pr, self._grad, src["x"], src["u"], src["u_visc"],
             src["rho"], src["m"], src["pr"], grads, offsets, indices, facs, per, self._visc,
-            self._delta, self.gravity, drho, du, ddelta,
+            self._delta, self.gravity_at(t), drho, du, ddelta,
         )  # fmt: skip
         out = {"x": u, "u": du, "rho": drho}
         src["facs"] = facs
@@ -757,8 +778,9 @@ class WCSPH(Model):
         wall's name is empty): ``fx``, ``fy``, ``moment`` (about the wall's
         moving centre, counter-clockwise), the ``_pressure`` and
         ``_viscous`` parts of ``fx`` and ``fy``, and
-        ``cd`` = :math:`F_x/(\tfrac12\rho_0U^2L)`, ``cl`` where the wall has
-        a reference velocity and length; also ``n_ghosts`` and
+        ``cd`` = :math:`F_x/(\tfrac12\rho_0U^2L)`, ``cl`` and their
+        ``_pressure`` and ``_friction`` (viscous) parts where the wall has a
+        reference velocity and length; also ``n_ghosts`` and
         ``ghost_mls_fraction`` (nodes interpolated by MLS rather than
         Shepard) and ``n_in_walls`` (fluid particles inside a solid).
         """
@@ -792,9 +814,39 @@ class WCSPH(Model):
                 q = 0.5 * self.eos.rho0 * w.ref_velocity**2 * w.ref_length
                 out[pre + "cd"] = out[pre + "fx"] / q
                 out[pre + "cl"] = out[pre + "fy"] / q
+                out[pre + "cd_pressure"] = float(fp[0]) / q
+                out[pre + "cd_friction"] = float(fv[0]) / q
+                out[pre + "cl_pressure"] = float(fp[1]) / q
+                out[pre + "cl_friction"] = float(fv[1]) / q
         out["n_ghosts"] = len(g)
         out["ghost_mls_fraction"] = g.last_mls_fraction
         out["n_in_walls"] = g.penetration(s["x"], t)[0]
+        return out
+
+    def vorticity(self) -> np.ndarray:
+        r"""Vorticity :math:`\omega_z` of every fluid particle (2D), the SPH curl.
+
+        :func:`~sphvortex.sph.equations.vorticity_2d` over the sources of the
+        current state: the fluid, the open-boundary buffers and the ghosts
+        with their no-slip (viscous) velocity.
+        """
+        if self.dim != 2:
+            raise ConfigError("dim", f"got {self.dim}; the vorticity is computed in 2D only")
+        s = self.state
+        x = s["x"]
+        self.rhs(self._t, s)
+        src = self._cache[6]
+        if src is None:
+            offsets, indices = self._nl.get(x)
+            xs, us, vs = x, s["u"], s["m"] / s["rho"]
+        else:
+            offsets, indices = src["offsets"], src["indices"]
+            xs, us, vs = src["x"], src["u_visc"], src["m"] / src["rho"]
+        out = np.empty(x.shape[0])
+        eq.vorticity_2d(
+            self._kcode, self.kernel.sigma, self.h, self.rc**2, x, s["u"], xs, us, vs,
+            offsets, indices, self.domain.period, out,
+        )  # fmt: skip
         return out
 
     def snapshot(self):
@@ -810,6 +862,8 @@ class WCSPH(Model):
                 "id": s["id"],
             }
         }
+        if self.dim == 2:
+            out["fluid"]["vorticity"] = self.vorticity()
         if self.ghosts is not None:
             self.rhs(self._t, s)
             g = self._cache[6]["ghost"]

@@ -1,0 +1,184 @@
+r"""The SPH set-up of the ``cylinder`` case (Section 4): a fixed cylinder in an open channel.
+
+Seen from the cylinder (diameter :math:`D`, centre at the origin), fluid at
+rest is set in motion by an inflow buffer at :math:`x = -L_u` whose velocity
+follows the smooth law
+
+.. math::
+    U(t) = U\sin^2\frac{\pi t}{2T}\quad (t < T), \qquad U(t) = U \quad (t \ge T),
+
+and leaves through an outflow buffer at :math:`x = L_d` (Federico et al.
+2012, :mod:`sphvortex.sph.open_boundaries`); the lateral walls
+:math:`y = \pm W/2` are free-slip and the cylinder is no-slip, both by
+fixed ghost particles (Marrone et al. 2011). This is the frame of a cylinder
+accelerated from rest at :math:`-\dot U(t)` in fluid at rest: the fictitious
+force :math:`\dot U(t)` per unit mass acts on the fluid (``body_force``), so
+the whole column accelerates with the inflow without a pressure gradient
+along the domain, as the fluid far from an accelerated body does; the forces
+are those in the inertial frame (the added-mass force during the ramp,
+without the Froude–Krylov term a pressure-driven column would add). SPH
+cannot start impulsively (the paper, Section 4): the sound waves of an
+impulsive start would be of the order of :math:`\rho_0 c_0 U`.
+
+New particles get monotone creation ids at the inflow, so the particles with
+the smallest ids are those present at the start (and the first to enter): the
+paper's Figure 1 plots the first 700,000 of them.
+
+The lateral walls block :math:`D/W` of the section (the default :math:`W = 12D`:
+8 %), which raises the drag and the Strouhal number by a few percent against
+the unbounded references.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..core.geometry import Circle, Rectangle
+from ..errors import ConfigError
+from ..sph import Domain, Particles, schemes
+from ..sph.ghosts import Wall
+from ..sph.lattice import fill
+from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
+
+__all__ = ["SPHCylinderLayout", "axis_profile", "binned_field", "ramp_speed", "wall_profile"]
+
+
+def ramp_speed(U: float, ramp: float):
+    r"""``(U(t), dU/dt(t))`` of the smooth start :math:`U\sin^2(\pi t/2T)`, then :math:`U`."""
+    U, T = float(U), float(ramp)
+
+    def speed(t):
+        return U * math.sin(0.5 * math.pi * t / T) ** 2 if t < T else U
+
+    def rate(t):
+        # d/dt sin^2(pi t / 2T) = (pi / 2T) sin(pi t / T)
+        return U * 0.5 * math.pi / T * math.sin(math.pi * t / T) if t < T else 0.0
+
+    return speed, rate
+
+
+class SPHCylinderLayout:
+    """Geometry and parameters of the SPH cylinder channel.
+
+    Parameters
+    ----------
+    D, U : float
+        Diameter and stream speed.
+    resolution : int
+        :math:`D/\\Delta x`.
+    upstream, downstream, width : float
+        :math:`L_u`, :math:`L_d`, :math:`W` in units of :math:`D`.
+    """
+
+    def __init__(self, D, U, resolution, upstream, downstream, width):
+        self.D, self.U = float(D), float(U)
+        self.dx = self.D / int(resolution)
+        dx = self.dx
+        # whole spacings, so the lattice fits the channel exactly
+        self.x0 = -round(upstream * self.D / dx) * dx
+        self.x1 = round(downstream * self.D / dx) * dx
+        half = round(0.5 * width * self.D / dx) * dx
+        self.y0, self.y1 = -half, half
+        if half - 0.5 * self.D < 4.0 * dx:
+            raise ConfigError("width", f"got {width}; the walls must clear the cylinder")
+
+    @property
+    def n_fluid_estimate(self) -> int:
+        area = (self.x1 - self.x0) * (self.y1 - self.y0) - 0.25 * math.pi * self.D**2
+        return int(area / self.dx**2)
+
+    def model(self, scheme, integrator, re, mach, ramp, p0, **extra):
+        """The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`)."""
+        if scheme not in schemes:
+            raise ConfigError(
+                "scheme", f"got {scheme!r}; allowed for method 'sph': {', '.join(sorted(schemes))}"
+            )
+        D, U, dx = self.D, self.U, self.dx
+        x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
+        cyl = Circle([0.0, 0.0], 0.5 * D)
+        lat = fill(Rectangle([x0, y0], [x1, y1]), dx, bodies=(cyl,))
+        # creation ids upstream first: the oldest particles are those that meet the body
+        # first, and they draw the streakline
+        order = np.lexsort((lat.x[:, 1], lat.x[:, 0]))
+        fluid = Particles(lat.x[order], lat.volume, u=(0.0, 0.0), p=p0 * U * U)
+        speed, rate = ramp_speed(U, ramp)
+        span = y1 - y0
+        pad = 8.0 * dx
+        walls = [
+            Wall(Rectangle([x0 - pad - span, y0 - span], [x1 + pad + span, y0]), slip="free-slip",
+                 name="bottom", loads=False),
+            Wall(Rectangle([x0 - pad - span, y1], [x1 + pad + span, y1 + span]), slip="free-slip",
+                 name="top", loads=False),
+            Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D),
+        ]  # fmt: skip
+        bounds = [
+            InflowBuffer(x0, (y0, y1), lambda t: (speed(t), 0.0), name="inflow"),
+            OutflowBuffer(x1, (y0, y1), name="outflow", velocity="extrapolated"),
+        ]
+        domain = Domain([x0 - pad - D, y0 - pad - D], [x1 + pad + D, y1 + pad + D])
+        return schemes.get(scheme, "scheme")(
+            fluid,
+            domain,
+            integrator,
+            walls=walls,
+            ghost_lattice=("square", dx, (x0, y0)),
+            open_boundaries=bounds,
+            body_force=lambda t: (rate(t), 0.0),
+            c0=U / mach,
+            rho0=1.0,
+            nu=U * D / re,
+            p0=p0 * U * U,
+            **extra,
+        )
+
+
+def wall_profile(x, values, radius, dx, bins=None):
+    r"""Means of ``values`` over the fluid particles next to the cylinder, by polar angle.
+
+    The particles of the first layer (within :math:`1.5\Delta x` of the wall)
+    are binned in ``bins`` sectors of the polar angle about the centre
+    (default: sectors :math:`1.5\Delta x` long, at most 72); returns the
+    sector centres [rad] and the means (NaN for an empty sector).
+    """
+    if bins is None:
+        bins = int(min(72, max(8, 2.0 * np.pi * radius / (1.5 * dx))))
+    r = np.hypot(x[:, 0], x[:, 1])
+    near = r - radius < 1.5 * dx
+    ang = np.arctan2(x[near, 1], x[near, 0])
+    edges = np.linspace(-np.pi, np.pi, bins + 1)
+    s, _ = np.histogram(ang, edges, weights=values[near])
+    c, _ = np.histogram(ang, edges)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return 0.5 * (edges[1:] + edges[:-1]), np.where(c > 0, s / np.maximum(c, 1), np.nan)
+
+
+def axis_profile(x, u, s, dx):
+    r"""Streamwise velocity on the wake axis at ``s``: means of the particles with
+    :math:`|y| < \Delta x` in bins of width :math:`\Delta x` (linear between bins)."""
+    near = np.abs(x[:, 1]) < dx
+    edges = np.arange(s[0] - 0.5 * dx, s[-1] + dx, dx)
+    su, _ = np.histogram(x[near, 0], edges, weights=u[near, 0])
+    c, _ = np.histogram(x[near, 0], edges)
+    ok = c > 0
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    if np.count_nonzero(ok) < 2:
+        return np.full_like(s, np.nan)
+    return np.interp(s, mid[ok], su[ok] / c[ok])
+
+
+def binned_field(x, values, window, h):
+    """``values`` of particles averaged per cell of a grid of spacing ``h`` over ``window``.
+
+    Returns the cell edges along x and y and the ``(ny, nx)`` means (NaN where
+    a cell holds no particle), for ``pcolormesh``.
+    """
+    (x0, x1), (y0, y1) = window
+    nx, ny = max(round((x1 - x0) / h), 1), max(round((y1 - y0) / h), 1)
+    sel = (x[:, 0] >= x0) & (x[:, 0] < x1) & (x[:, 1] >= y0) & (x[:, 1] < y1)
+    rng = [[x0, x1], [y0, y1]]
+    s, ex, ey = np.histogram2d(x[sel, 0], x[sel, 1], bins=(nx, ny), range=rng, weights=values[sel])
+    c, _, _ = np.histogram2d(x[sel, 0], x[sel, 1], bins=(nx, ny), range=rng)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return ex, ey, np.where(c > 0, s / np.maximum(c, 1), np.nan).T

@@ -1,0 +1,111 @@
+"""The ``cylinder`` case with ``--method sph``: configuration, start-up loads, bookkeeping.
+
+Start-up figure: during the smooth start the flow is the potential flow of a
+body in a stream accelerating at :math:`\\dot U`, and in the frame of the body
+(fictitious force :math:`\\dot U` on the fluid) the pressure drag is the
+added-mass force :math:`C_a\\rho\\pi R^2\\dot U` with :math:`C_a \\approx 1`
+(side walls 12 D apart: +2 %). Measured at D/Δx = 10 over
+:math:`t \\in [0.2, 0.4]`: ratio 0.99-1.01.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import sphvortex as sv
+from sphvortex.cases.sph_cylinder import ramp_speed
+from sphvortex.cli import main
+from sphvortex.config import resolve
+from sphvortex.errors import ConfigError
+
+CASE = sv.cases["cylinder"]()
+
+
+def test_sph_defaults_differ_from_the_vortex_method():
+    cfg = resolve(CASE, {}, {"method": "sph"})
+    assert cfg["dt"] is None and cfg["start"] == "smooth" and cfg["scheme"] == "delta-plus"
+    assert CASE.resolution(cfg) == 10
+    vm = resolve(CASE, {}, {})
+    assert vm["dt"] == 0.05 and vm["start"] == "impulsive" and CASE.resolution(vm) == 128
+
+
+@pytest.mark.parametrize(
+    ("method", "re", "expected"), [("vm", 140, 300), ("vm", 1000, 600), ("sph", 140, 140),
+                                   ("sph", 1000, 200)]
+)  # fmt: skip
+def test_paper_preset(method, re, expected):
+    cfg = resolve(CASE, {}, {"method": method, "re": re, "paper": True})
+    assert CASE.resolution(cfg) == expected
+
+
+@pytest.mark.parametrize(
+    ("cli", "param"),
+    [
+        ({"method": "sph", "start": "impulsive"}, "start"),
+        ({"method": "sph", "kick": 0.3}, "kick"),
+        ({"method": "sph", "wake_cut": 5.0}, "wake_cut"),
+        ({"method": "vm", "width": 5.0}, "width"),
+        ({"paper": True, "resolution": 64}, "paper"),
+        ({"method": "sph", "width": 1.05}, "width"),
+    ],
+)
+def test_bad_combinations_name_the_parameter(cli, param):
+    with pytest.raises(ConfigError) as err:
+        cfg = resolve(CASE, {}, cli)
+        CASE.build(cfg)
+    assert err.value.parameter == param
+
+
+def test_ramp_speed_is_smooth_and_reaches_u():
+    speed, rate = ramp_speed(1.0, 2.0)
+    assert speed(0.0) == 0.0 and rate(0.0) == 0.0
+    assert speed(2.0) == 1.0 and speed(5.0) == 1.0 and rate(3.0) == 0.0
+    # the rate is the derivative of the speed (central difference, O(h^2))
+    h = 1e-5
+    for t in (0.3, 1.0, 1.7):
+        assert abs((speed(t + h) - speed(t - h)) / (2 * h) - rate(t)) < 1e-8
+
+
+def test_startup_pressure_drag_is_the_added_mass_force():
+    cfg = resolve(CASE, {}, {"method": "sph", "threads": 1})
+    model = CASE.build(cfg)
+    _, rate = ramp_speed(CASE.U, cfg["start_time"])
+    q = 0.5 * CASE.U**2 * CASE.D
+    m_d = math.pi * (0.5 * CASE.D) ** 2
+    t, k, ratios = 0.0, 0, []
+    while t < 0.4:
+        dt = cfg["cfl"] * model.stable_dt(t)
+        model.step(t, dt, k)
+        t, k = t + dt, k + 1
+        d = model.diagnostics(t)
+        if t >= 0.2:
+            ratios.append(d["cd_pressure"] * q / (m_d * rate(t)))
+        assert d["n_lost"] == 0
+    assert 0.95 < float(np.mean(ratios)) < 1.08, ratios
+
+
+def test_short_run_writes_vorticity_streakline_and_wake(tmp_path):
+    out = tmp_path / "cyl"
+    argv = ["run", "cylinder", "--method", "sph", "-q", "-d", str(out), "--tf", "0.4",
+            "--output-dt", "0.2", "--resolution", "6", "--upstream", "2", "--downstream", "3",
+            "--width", "4", "--threads", "1"]  # fmt: skip
+    assert main(argv) == 0
+    run = sv.RunDir(out)
+    _, groups = run.read(run.snapshots()[-1])
+    f = groups["fluid"]
+    assert "vorticity" in f and np.all(np.isfinite(f["vorticity"]))
+    # the upper boundary layer turns clockwise: negative vorticity next to the wall on top
+    x, om = np.asarray(f["x"]), np.asarray(f["vorticity"])
+    r = np.hypot(x[:, 0], x[:, 1])
+    top = (r < 0.5 + 1.5 / 6) & (x[:, 1] > 0.3)
+    assert np.mean(om[top]) < 0 < np.mean(om[(r < 0.75) & (x[:, 1] < -0.3)])
+    # creation ids upstream first: the oldest particles are the most upstream at t = 0
+    _, g0 = run.read(run.snapshots()[0])
+    ids0, x0 = np.asarray(g0["fluid"]["id"]), np.asarray(g0["fluid"]["x"])
+    assert np.all(np.diff(x0[np.argsort(ids0), 0]) >= -1e-12)
+    for name in ("wake.png", "forces.png"):
+        assert (out / "plots" / name).stat().st_size > 1000
+    assert (out / "wake.csv").read_text().startswith("t,separation_upper_deg")
