@@ -250,6 +250,13 @@ def _main(argv: list[str]) -> int:
     ):
         sp = sub.add_parser(name, help=hlp)
         sp.add_argument("dir", metavar="DIR")
+    sp = sub.add_parser(
+        "compare",
+        help="compare cylinder runs of different methods: loads, vorticity, wake, streakline, "
+        "table (PNGs and report.md)",
+    )
+    sp.add_argument("dirs", metavar="DIR", nargs="+", help="run directories of case cylinder")
+    sp.add_argument("-o", "--output", default="comparison", help="output directory")
     sp = sub.add_parser("convert", help="convert a run's snapshots")
     sp.add_argument("dir", metavar="DIR")
     sp.add_argument("--to", required=True, choices=["vtk"], help="output format")
@@ -270,6 +277,12 @@ def _main(argv: list[str]) -> int:
     if args.command in ("post", "plot"):
         run, case = _run_case(args.dir)
         return _post(case, run.path, plots_only=args.command == "plot")
+    if args.command == "compare":
+        from .post.compare import compare
+
+        for p in compare(args.dirs, args.output):
+            print(f"compare: {p}")
+        return 0
     if args.command == "convert":
         from .io.vtk import convert_fields, convert_run, parse_grid
 

@@ -1,0 +1,269 @@
+r"""Side-by-side comparison of cylinder runs by different methods (the paper's Section 4).
+
+:func:`compare` reads finished (or partial) run directories of the ``cylinder``
+case, one per method, and writes into an output directory
+
+* ``forces.png``: :math:`C_d(t)` and :math:`C_l(t)` of every run on one plot,
+  with the 2D references (the paper's Figures 2 and 5);
+* ``vorticity.png``: the vorticity fields at the last snapshot side by side on
+  one colour scale (Figure 3): the vortex method's from (3-19) on a grid, SPH's
+  as cell means of the particle curl;
+* ``vm_wake.png``: the vortex particles over the whole wake at two times
+  (Figure 4), if a vortex-method run is given;
+* ``streakline.png``: the oldest SPH particles by creation id (Figure 1), if
+  an SPH run is given;
+* ``report.md``: a table of particles, resolution, steps, CPU time, mean
+  :math:`C_d`, lift amplitude and Strouhal number of each run against the
+  references, with links to the figures.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = ["compare"]
+
+_STYLE = {"vm": ("C0", "vortex method"), "sph": ("C3", "SPH")}
+
+
+def _load(path):
+    from ..cases import cases
+    from ..io.rundir import RunDir
+
+    run = RunDir(path)
+    name = run.config.get("case")
+    if name != "cylinder":
+        raise ConfigError("runs", f"{path} is a run of case {name!r}; compare needs 'cylinder'")
+    case = cases.get(name, "case")()
+    cfg = case.config_of(run)
+    return run, case, cfg
+
+
+def _figures(case, run) -> dict:
+    try:
+        return {f.name: f for f in case.summary(run)}
+    except (ConfigError, KeyError, ValueError):
+        return {}
+
+
+def _vm_vorticity(case, cfg, groups, window, n=400):
+    from ..vortex import fields
+
+    model = case.build(cfg)
+    (x0, x1), (y0, y1) = window
+    h = (x1 - x0) / n
+    gx, gy = np.arange(x0, x1 + 0.5 * h, h), np.arange(y0, y1 + 0.5 * h, h)
+    X, Y = np.meshgrid(gx, gy)
+    part = groups["particles"]
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    om = fields.vorticity(pts, part["x"], part["gamma"], model.sigma, model.core)
+    edges_x = np.concatenate([gx - 0.5 * h, [gx[-1] + 0.5 * h]])
+    edges_y = np.concatenate([gy - 0.5 * h, [gy[-1] + 0.5 * h]])
+    return edges_x, edges_y, om.reshape(X.shape)
+
+
+def _row(run, case, cfg, figs) -> dict:
+    info = run.info
+    d = run.diagnostics()
+    n_end = int(d["n_particles"][-1]) if "n_particles" in d and len(d["n_particles"]) else 0
+    res = case.resolution(cfg)
+    return {
+        "method": cfg["method"],
+        "resolution": f"{res} panels" if cfg["method"] == "vm" else f"D/dx = {res}",
+        "particles": n_end,
+        "steps": int(d["step"][-1]) if len(d.get("step", ())) else 0,
+        "t": float(d["t"][-1]) if len(d.get("t", ())) else 0.0,
+        # run.json gets its times when a run ends: none for a run still going
+        "cpu": info.get("cpu_time_s") if info.get("ended") else None,
+        "restarted": bool(info.get("restarts")),
+        "figs": figs,
+    }
+
+
+def _fmt(x, spec=".4g"):
+    if x is None or (isinstance(x, float) and not math.isfinite(x)):
+        return "–"
+    return format(x, spec)
+
+
+def compare(run_dirs, out_dir) -> list[Path]:
+    """Compare cylinder runs (one per method); write the figures and ``report.md``.
+
+    Parameters
+    ----------
+    run_dirs : sequence of path-like
+        Run directories of the ``cylinder`` case.
+    out_dir : path-like
+        Where the PNGs and the report go (created).
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    if len(run_dirs) < 1:
+        raise ConfigError("runs", "give at least one run directory")
+    loaded = [_load(p) for p in run_dirs]
+    res = {round(float(cfg["re"]), 6) for _, _, cfg in loaded}
+    if len(res) > 1:
+        raise ConfigError("runs", f"the runs are at different Re: {sorted(res)}")
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    re = float(loaded[0][2]["re"])
+    refs = loaded[0][1].references(re)
+    written = []
+
+    # -- Figures 2 and 5: loads
+    fig, axes = plt.subplots(2, 1, figsize=(11, 6.5), sharex=True)
+    for run, _, cfg in loaded:
+        d = run.diagnostics()
+        colour, label = _STYLE.get(cfg["method"], ("k", cfg["method"]))
+        for ax, key in zip(axes, ("cd", "cl"), strict=True):
+            ax.plot(d["t"][1:], d[key][1:], color=colour, lw=0.9, label=label)
+    axes[0].axhline(refs["cd_mean"], color="m", ls=":", label="mean Cd, 2D simulations")
+    for s in (1, -1):
+        axes[1].axhline(s * refs["cl_amplitude"], color="m", ls=":")
+    axes[0].set_ylabel("Cd")
+    axes[1].set_ylabel("Cl")
+    axes[1].set_xlabel("t [D/U]")
+    axes[0].set_ylim(0.0, 3.0)
+    axes[0].legend(fontsize=8)
+    axes[0].set_title(f"cylinder, Re = {re:g}: loads of both methods")
+    fig.tight_layout()
+    written.append(out / "forces.png")
+    fig.savefig(written[-1], dpi=110)
+    plt.close(fig)
+
+    # -- Figure 3: vorticity fields side by side, one colour scale
+    window = ((-1.0, 9.0), (-2.0, 2.0))
+    panels = []
+    for run, case, cfg in loaded:
+        snaps = run.snapshots()
+        if not snaps:
+            continue
+        if cfg["method"] == "sph":
+            from ..cases.sph_cylinder import binned_field
+
+            t, f, lay = case._sph_fields(run, snaps[-1])
+            if "vorticity" not in f:
+                continue
+            win = ((window[0][0], min(window[0][1], lay.x1)), window[1])
+            ex, ey, om = binned_field(f["x"], f["vorticity"], win, lay.dx)
+        else:
+            attrs, groups = run.read(snaps[-1])
+            if "particles" not in groups:
+                continue
+            t = float(attrs["t"])
+            ex, ey, om = _vm_vorticity(case, cfg, groups, window)
+        panels.append((cfg["method"], t, ex, ey, om))
+    if panels:
+        lim = max(float(np.nanpercentile(np.abs(p[4]), 99.0)) for p in panels) or 1.0
+        fig, axes = plt.subplots(len(panels), 1, figsize=(11, 2.9 * len(panels)), squeeze=False)
+        for ax, (method, t, ex, ey, om) in zip(axes[:, 0], panels, strict=True):
+            ax.pcolormesh(ex, ey, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat")
+            ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
+            ax.set_xlim(*window[0])
+            ax.set_ylim(*window[1])
+            ax.set_aspect("equal")
+            ax.set_title(f"{_STYLE.get(method, ('', method))[1]}: vorticity at t = {t:.4g} D/U")
+        fig.tight_layout()
+        written.append(out / "vorticity.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+
+    # -- Figure 4: the vortex method's wake over the whole domain at two times
+    for run, _, cfg in loaded:
+        snaps = run.snapshots()
+        if cfg["method"] != "vm" or len(snaps) < 2:
+            continue
+        picks = [snaps[len(snaps) // 2], snaps[-1]]
+        fig, axes = plt.subplots(2, 1, figsize=(12, 5.5), squeeze=False)
+        for ax, path in zip(axes[:, 0], picks, strict=True):
+            attrs, groups = run.read(path)
+            p = groups["particles"]
+            w = np.asarray(p["omega"])
+            lim = max(float(np.percentile(np.abs(w), 99.0)), 1e-12)
+            ax.scatter(p["x"][:, 0], p["x"][:, 1], c=w, s=0.3, cmap="RdBu_r", vmin=-lim, vmax=lim)
+            ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
+            ax.set_aspect("equal")
+            ax.set_title(f"vortex method: {len(w)} vortices at t = {float(attrs['t']):.4g} D/U")
+        fig.tight_layout()
+        written.append(out / "vm_wake.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+        break
+
+    # -- Figure 1: the SPH streakline
+    for run, case, cfg in loaded:
+        snaps = run.snapshots()
+        if cfg["method"] != "sph" or not snaps:
+            continue
+        t, f, lay = case._sph_fields(run, snaps[-1])
+        k = max(int(cfg["streak_fraction"] * len(f["id"])), 1)
+        old = np.argsort(f["id"], kind="stable")[:k]
+        fig, ax = plt.subplots(figsize=(12, 12 * (lay.y1 - lay.y0) / (lay.x1 - lay.x0) + 0.8))
+        ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.5)
+        ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
+        ax.set_xlim(lay.x0, lay.x1)
+        ax.set_ylim(lay.y0, lay.y1)
+        ax.set_aspect("equal")
+        ax.set_title(f"SPH: the {k} oldest particles by creation id, t = {t:.4g} D/U")
+        fig.tight_layout()
+        written.append(out / "streakline.png")
+        fig.savefig(written[-1], dpi=110)
+        plt.close(fig)
+        break
+
+    # -- the table
+    rows = [_row(run, case, cfg, _figures(case, run)) for run, case, cfg in loaded]
+    lines = [
+        f"# Cylinder at Re = {re:g}: " + " vs ".join(_STYLE.get(r["method"], ("", r["method"]))[1]
+                                                   for r in rows),
+        "",
+        "| | " + " | ".join(_STYLE.get(r["method"], ("", r["method"]))[1] for r in rows)
+        + " | reference |",
+        "|---|" + "---|" * (len(rows) + 1),
+    ]  # fmt: skip
+
+    def line(label, values, ref="–"):
+        lines.append(f"| {label} | " + " | ".join(values) + f" | {ref} |")
+
+    line("resolution", [r["resolution"] for r in rows])
+    line("particles at the end", [str(r["particles"]) for r in rows])
+    line("steps", [str(r["steps"]) for r in rows])
+    line("t reached [D/U]", [_fmt(r["t"]) for r in rows])
+    line(
+        "CPU time [s]",
+        [_fmt(r["cpu"], ".0f") + (" (last segment)" if r["restarted"] else "") for r in rows],
+    )
+    for name, label, key in (
+        ("cd_mean", "mean Cd", "cd_mean"),
+        ("cl_amplitude", "Cl amplitude", "cl_amplitude"),
+        ("strouhal", "St", "st"),
+    ):
+        vals = []
+        for r in rows:
+            f = r["figs"].get(name)
+            vals.append(_fmt(f.value) if f is not None else "–")
+        line(label, vals, _fmt(refs[key]))
+    lines += [
+        "",
+        "References: St from Williamson's fit; mean Cd and Cl amplitude from 2D simulations "
+        "(Liu, Zheng & Sung 1998, interpolated in Re). A dash: fewer than the periods the "
+        "shedding analysis needs (`--periods`), or no such column.",
+        "",
+    ]
+    lines += [f"![{p.stem}]({p.name})" for p in written]
+    written.append(out / "report.md")
+    written[-1].write_text("\n".join(lines) + "\n")
+    return written

@@ -1,0 +1,53 @@
+"""``sphvortex compare``: one report from a vortex-method and an SPH run of ``cylinder``."""
+
+from __future__ import annotations
+
+import pytest
+
+import sphvortex as sv
+from sphvortex.cli import main
+
+_VM = ("--resolution", "32", "--re", "140", "--dt", "0.05", "--tf", "0.3", "--output-dt", "0.1")
+_SPH = ("--method", "sph", "--resolution", "6", "--upstream", "2", "--downstream", "3",
+        "--width", "4", "--tf", "0.2", "--output-dt", "0.1")  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    base = tmp_path_factory.mktemp("compare")
+    out = {}
+    for name, args in (("vm", _VM), ("sph", _SPH)):
+        out[name] = base / name
+        argv = ["run", "cylinder", "-q", "--threads", "1", "-d", str(out[name]), *args]
+        assert main(argv) == 0
+    return base, out
+
+
+def test_compare_writes_the_figures_and_the_table(runs):
+    base, out = runs
+    dest = base / "report"
+    assert main(["compare", str(out["vm"]), str(out["sph"]), "-o", str(dest)]) == 0
+    for name in ("forces.png", "vorticity.png", "vm_wake.png", "streakline.png"):
+        assert (dest / name).stat().st_size > 1000, name
+    text = (dest / "report.md").read_text()
+    rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("|")}
+    # the table carries each run's own numbers
+    for key, run in (("vm", out["vm"]), ("sph", out["sph"])):
+        d = sv.RunDir(run).diagnostics()
+        assert f" {int(d['n_particles'][-1])} " in rows["particles at the end"]
+        assert f" {int(d['step'][-1])} " in rows["steps"]
+    assert "32 panels" in rows["resolution"] and "D/dx = 6" in rows["resolution"]
+    assert "0.1802" in rows["St"]  # Williamson's fit at Re = 140
+
+
+def test_compare_rejects_other_cases_and_mixed_reynolds_numbers(runs, tmp_path, capsys):
+    base, out = runs
+    other = tmp_path / "lo"
+    assert main(["run", "lamb-oseen", "-q", "-d", str(other), "--max-steps", "1"]) == 0
+    assert main(["compare", str(out["vm"]), str(other), "-o", str(tmp_path / "r")]) != 0
+    assert "runs" in capsys.readouterr().err
+    re100 = tmp_path / "re100"
+    argv = ["run", "cylinder", "-q", "-d", str(re100), *_VM[:2], "--re", "100", *_VM[4:]]
+    assert main(argv) == 0
+    assert main(["compare", str(out["vm"]), str(re100), "-o", str(tmp_path / "r2")]) != 0
+    assert "different Re" in capsys.readouterr().err
