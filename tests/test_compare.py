@@ -32,7 +32,7 @@ def test_compare_writes_the_figures_and_the_table(runs):
     text = (dest / "report.md").read_text()
     rows = {line.split("|")[1].strip(): line for line in text.splitlines() if line.startswith("|")}
     # the table carries each run's own numbers
-    for key, run in (("vm", out["vm"]), ("sph", out["sph"])):
+    for run in (out["vm"], out["sph"]):
         d = sv.RunDir(run).diagnostics()
         assert f" {int(d['n_particles'][-1])} " in rows["particles at the end"]
         assert f" {int(d['step'][-1])} " in rows["steps"]
@@ -41,7 +41,7 @@ def test_compare_writes_the_figures_and_the_table(runs):
 
 
 def test_compare_rejects_other_cases_and_mixed_reynolds_numbers(runs, tmp_path, capsys):
-    base, out = runs
+    _, out = runs
     other = tmp_path / "lo"
     assert main(["run", "lamb-oseen", "-q", "-d", str(other), "--max-steps", "1"]) == 0
     assert main(["compare", str(out["vm"]), str(other), "-o", str(tmp_path / "r")]) != 0
