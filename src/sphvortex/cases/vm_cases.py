@@ -70,6 +70,22 @@ def _vm_params(
             0.0,
             low_open=True,
         ),
+        Param(
+            "far_wake",
+            "merged",
+            "the cut vortices: merged, carried by the stream and still inducing velocity; "
+            "or dropped",
+            str,
+            choices=("merged", "dropped"),
+        ),
+        Param(
+            "far_cell",
+            None,
+            "merge cell of the far wake [D] (default 0.5)",
+            float,
+            0.0,
+            low_open=True,
+        ),
         Param("fmm_tol", 1e-6, "relative tolerance of the fast sum", float, 1e-14, 1e-2),
         Param(
             "probes",
@@ -97,6 +113,8 @@ def _vm_model(cfg: dict, **kw):
         diffusion_options=opts,
         max_particles=cfg["max_particles"],
         wake_cut=cfg["wake_cut"],
+        far_wake=cfg["far_wake"],
+        far_cell=cfg["far_cell"],
         probes=_probes(cfg.get("probes")),
         fmm_tol=cfg["fmm_tol"],
         seed=cfg["seed"],
@@ -731,7 +749,7 @@ class Cylinder(CylinderFlow):
     method_params = {
         "vm": ("kick_mode", "kick", "kick_start", "kick_duration", "core", "core_ratio",
                "diffusion", "diffusion_every", "drop_tol", "max_particles", "wake_cut",
-               "fmm_tol", "probes"),
+               "far_wake", "far_cell", "fmm_tol", "probes"),
         "sph": ("upstream", "downstream", "width", "mach", "p0", "streak_fraction"),
     }  # fmt: skip
     # the validated setting of docs/validation.md: 10 periods of developed shedding by

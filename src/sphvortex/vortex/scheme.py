@@ -285,8 +285,22 @@ class VortexMethod(Model):
     wake_cut : float, optional
         Vortices farther than this downstream of the body centre (along
         :math:`u_\infty`) are removed at each Stokes step, their circulation
-        added to the dropped total, so Kelvin's bookkeeping still holds: the
-        body then sees them as gone to infinity. Default none (keep all).
+        added to the dropped total, so Kelvin's bookkeeping still holds.
+        Default none (keep all). What becomes of them is ``far_wake``.
+    far_wake : {"merged", "dropped"}
+        ``"merged"`` (default): the removed vortices of each step are merged,
+        per sign and per square cell of side ``far_cell``, into far-wake
+        elements that keep the group's circulation and its centroid
+        (:math:`\Gamma = \sum\Gamma_k`, :math:`x = \sum\Gamma_k x_k/\Gamma`),
+        are carried on with the free stream without diffusion, and keep
+        inducing their velocity (Gaussian core of radius ``far_cell``/2) at the
+        vortices, at the wall and at the probes. ``"dropped"``: they are
+        deleted, so their induced velocity vanishes at the cut. Measured at
+        Re = 100 (docs/validation.md): deleting them at 5, 10, 25 D lowers the
+        lift amplitude to 26 %, 50 %, 80 % of the 2D references, because the
+        shedding mode near its threshold feels the far wake's cross-flow.
+    far_cell : float, optional
+        Merge cell of ``far_wake="merged"`` (default ``length``/2).
     max_particles : int, optional
         Upper bound of the vortex count; exceeding it raises
         :class:`sphvortex.vortex.diffusion.ParticleLimitError`.
@@ -334,6 +348,8 @@ class VortexMethod(Model):
         "diffusion_options": None,
         "max_particles": None,
         "wake_cut": None,
+        "far_wake": "merged",
+        "far_cell": None,
         "fmm_tol": 1e-6,
         "h": None,
         "probes": None,
@@ -441,6 +457,17 @@ class VortexMethod(Model):
             self.wake_cut = _real("wake_cut", self.wake_cut)
             if self.panels is None or not np.any(self.u_inf):
                 raise ConfigError("wake_cut", "needs a body and a free stream u_inf")
+        if p["far_wake"] not in ("merged", "dropped"):
+            raise ConfigError("far_wake", f"got {p['far_wake']!r}; allowed: merged, dropped")
+        self.far_wake = p["far_wake"]
+        self.far_cell = p["far_cell"]
+        if self.far_cell is None:
+            self.far_cell = 0.5 * (self.length if math.isfinite(self.length) else 1.0)
+        self.far_cell = _real("far_cell", self.far_cell)
+        #: merged far-wake elements: position at creation, creation time, circulation
+        self.far = {"x0": np.zeros((0, 2)), "t0": np.zeros(0), "gamma": np.zeros(0)}
+        #: time of the state (the far wake's positions in a snapshot)
+        self._t = 0.0
         self._schemes: dict[float, object] = {}
         if self.nu == 0.0:
             # inviscid (Euler): no Stokes substep; the initial lattice sets the cores
@@ -587,20 +614,46 @@ class VortexMethod(Model):
         return self.sc["initial_circulation"] + self.sc["released"]
 
     # ---- substep 1: velocity (3-14) with the BIE (3-15) ----------------------------
-    def _vortex_velocity(self, x, g, targets=None):
-        # targets=None evaluates at the sources on the source tree itself (no second tree)
+    def _vortex_velocity(self, x, g, targets=None, t=None):
+        # targets=None evaluates at the sources on the source tree itself (no second tree);
+        # with t, the merged far wake's velocity at that time is added
         if len(x) == 0:
-            return np.zeros((0 if targets is None else len(targets), 2))
+            u = np.zeros((len(x) if targets is None else len(targets), 2))
+        else:
+            u = _biot_savart()(
+                x, g, self.sigma, targets=targets, core=self.core, tol=self.fmm_tol,
+                method=self.method,
+            )  # fmt: skip
+        if t is not None and len(self.far["gamma"]):
+            u = u + self.far_velocity(t, x if targets is None else targets)
+        return u
+
+    def far_positions(self, t: float) -> np.ndarray:
+        """Positions of the merged far-wake elements at ``t`` (carried by the free stream)."""
+        f = self.far
+        return f["x0"] + (t - f["t0"])[:, None] * np.asarray(self.u_inf)[None, :]
+
+    def far_velocity(self, t: float, targets) -> np.ndarray:
+        r"""Velocity the merged far wake induces at ``targets`` at time ``t``.
+
+        Biot–Savart with the Gaussian core of radius ``far_cell``/2: the
+        elements are clouds a cell wide, and the targets next to the cut do
+        not see point vortices.
+        """
+        targets = np.asarray(targets, dtype=np.float64)
+        if len(self.far["gamma"]) == 0 or len(targets) == 0:
+            return np.zeros((len(targets), 2))
         return _biot_savart()(
-            x, g, self.sigma, targets=targets, core=self.core, tol=self.fmm_tol, method=self.method
-        )
+            self.far_positions(t), self.far["gamma"], 0.5 * self.far_cell, targets=targets,
+            core="gaussian-2", tol=self.fmm_tol, method=self.method,
+        )  # fmt: skip
 
     @property
     def _sheet_tol(self) -> float:
         # "direct" asks for no approximation anywhere: exact panel sums too
         return 0.0 if self.method == "direct" else self.fmm_tol
 
-    def wall_slip_velocity(self, x, g, u_gauss=None) -> np.ndarray:
+    def wall_slip_velocity(self, x, g, u_gauss=None, t=None) -> np.ndarray:
         r"""Panel-mean tangential velocity :math:`\bar u_{\tau,k}` of the vortices, for (3-15).
 
         Vortices within :math:`d_c` of a panel enter that panel as point
@@ -627,13 +680,14 @@ class VortexMethod(Model):
         u_gauss : ndarray, shape (N q, 2), optional
             The regularized velocity of all vortices at the Gauss points
             (``_xq``), if already evaluated (in the same fast sum as the
-            velocity at the vortices); computed here otherwise.
+            velocity at the vortices); computed here otherwise, with the far
+            wake's at time ``t`` if given.
         """
         P = self.panels
         out = np.zeros(P.n)
         if len(x) == 0:
             return out
-        uq = self._vortex_velocity(x, g, self._xq) if u_gauss is None else u_gauss
+        uq = self._vortex_velocity(x, g, self._xq, t=t) if u_gauss is None else u_gauss
         uq = uq.reshape(P.n, self.q, 2)
         out += np.sum(self._wq * np.einsum("kqd,kd->kq", uq, P.tangent), axis=1) / P.length
         for B, sl, ring in zip(self.bodies, self._slices, self._rings, strict=True):
@@ -658,7 +712,7 @@ class VortexMethod(Model):
 
     def _solve(self, t, x, g, u_gauss=None) -> WallSolution:
         t0 = time.perf_counter()
-        ut = self.wall_slip_velocity(x, g, u_gauss)
+        ut = self.wall_slip_velocity(x, g, u_gauss, t=t)
         wall = self.panels.solve(
             self.stream_at(t),
             ut[:, None] * self.panels.tangent,
@@ -686,14 +740,14 @@ class VortexMethod(Model):
         t0 = time.perf_counter()
         n = len(x)
         if self.panels is None:
-            u = self.stream_at(t) + self._vortex_velocity(x, g)
+            u = self.stream_at(t) + self._vortex_velocity(x, g, t=t)
             self.timings["velocity"] += time.perf_counter() - t0
             return u, None
         if n == 0:
             return np.zeros((0, 2)), self._solve(t, x, g)
         xs = np.concatenate([x, self._xq])
         gs = np.concatenate([g, np.zeros(len(self._xq))])
-        uv = self._vortex_velocity(xs, gs)
+        uv = self._vortex_velocity(xs, gs, t=t)
         self.timings["velocity"] += time.perf_counter() - t0
         wall = self._solve(t, x, g, u_gauss=uv[n:])
         t0 = time.perf_counter()
@@ -764,6 +818,7 @@ class VortexMethod(Model):
         # (4) advection (3-18) by RK4, the BIE re-solved at every stage
         x = self._rk4(t, dt, x, g)
         self.state = {"x": x, "gamma": g, "id": ids, "area": area}
+        self._t = t + dt
         if self.panels is not None:
             self.wall = self._solve(t + dt, x, g)
             t0 = time.perf_counter()
@@ -794,6 +849,8 @@ class VortexMethod(Model):
             return x, g, area, ids
         gf, xf = g[far], x[far]
         ux, uy = self.u_inf
+        if self.far_wake == "merged":
+            self._merge_far(xf, gf, t)
         self.sc["dropped"] += math.fsum(gf)
         self.sc["cut_gamma"] += math.fsum(gf)
         self.sc["cut_ix"] += math.fsum(gf * (xf[:, 1] - uy * t))
@@ -805,6 +862,26 @@ class VortexMethod(Model):
             np.ascontiguousarray(area[keep]),
             np.ascontiguousarray(ids[keep]),
         )
+
+    def _merge_far(self, xf, gf, t):
+        """Merge the cut vortices per sign and cell into far-wake elements (see ``far_wake``)."""
+        cell = np.floor(xf / self.far_cell).astype(np.int64)
+        sign = (gf > 0).astype(np.int64)
+        keys = np.column_stack([cell, sign])
+        uniq, inv = np.unique(keys, axis=0, return_inverse=True)
+        inv = inv.reshape(-1)
+        gam = np.bincount(inv, weights=gf, minlength=len(uniq))
+        ok = gam != 0.0
+        cx = np.bincount(inv, weights=gf * xf[:, 0], minlength=len(uniq))
+        cy = np.bincount(inv, weights=gf * xf[:, 1], minlength=len(uniq))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            pos = np.column_stack([cx / gam, cy / gam])[ok]
+        f = self.far
+        self.far = {
+            "x0": np.concatenate([f["x0"], pos]),
+            "t0": np.concatenate([f["t0"], np.full(len(pos), float(t))]),
+            "gamma": np.concatenate([f["gamma"], gam[ok]]),
+        }
 
     def _rk4(self, t, dt, x, g):
         if len(x) == 0:
@@ -954,6 +1031,7 @@ class VortexMethod(Model):
             "circulation": fluid + self.sc["dropped"] + self.body_circulation(),
             "circulation_fluid": fluid,
             "circulation_dropped": self.sc["dropped"],
+            "n_far_wake": len(self.far["gamma"]),
             **self._loads,
             "omega_max": float(np.max(np.abs(om))) if len(g) else 0.0,
             "angular_impulse": math.fsum(g * (x[:, 0] ** 2 + x[:, 1] ** 2)),
@@ -1033,7 +1111,7 @@ class VortexMethod(Model):
         x, g = self.state["x"], self.state["gamma"]
         uj = np.zeros((0, 2))
         if len(x):
-            uj = self.stream_at(t) + self._vortex_velocity(x, g)
+            uj = self.stream_at(t) + self._vortex_velocity(x, g, t=t)
             if self.panels is not None and self.wall is not None:
                 uj = uj + self.panels.induced_velocity(x, self.wall, self._sheet_tol)
         if u_probes is None:
@@ -1059,6 +1137,7 @@ class VortexMethod(Model):
             u += _biot_savart()(
                 x, g, self.sigma, targets=self.probes, core=self.core, method="direct"
             )
+        u += self.far_velocity(t, self.probes)
         if self.panels is not None and self.wall is not None:
             u += self.panels.induced_velocity(self.probes, self.wall)
         return u
@@ -1164,6 +1243,8 @@ class VortexMethod(Model):
         w = self.wall_data()
         if w is not None:
             out["wall"] = w
+        if len(self.far["gamma"]):
+            out["far_wake"] = {"x": self.far_positions(self._t), "gamma": self.far["gamma"]}
         return out
 
     # ---- restart -----------------------------------------------------------------------
@@ -1176,6 +1257,9 @@ class VortexMethod(Model):
         out["scalars"] = np.array([sc[k] for k in _SCALARS])
         out["next_id"] = np.array([self.next_id], dtype=np.int64)
         out["loads"] = np.array([self._loads[k] for k in self._load_columns])
+        out["model_time"] = np.array([self._t])
+        for k, v in self.far.items():
+            out["far_" + k] = np.array(v, copy=True)
         if self.multi:
             out["released_bodies"] = np.array(self.released_bodies)
         if self.panels is not None:
@@ -1191,6 +1275,10 @@ class VortexMethod(Model):
         self.state = {k: np.array(data[k], copy=True) for k in ("x", "gamma", "id", "area")}
         self.sc = dict(zip(_SCALARS, (float(v) for v in data["scalars"]), strict=True))
         self.next_id = int(np.asarray(data["next_id"])[0])
+        if "model_time" in data:
+            self._t = float(np.asarray(data["model_time"])[0])
+        if "far_gamma" in data:
+            self.far = {k: np.array(data["far_" + k], copy=True) for k in ("x0", "t0", "gamma")}
         self._loads = dict(zip(self._load_columns, (float(v) for v in data["loads"]), strict=True))
         if self.multi:
             self.released_bodies = np.array(data["released_bodies"], dtype=np.float64)
