@@ -18,6 +18,7 @@ from sphvortex.sph.open_boundaries import InflowBuffer, OutflowBuffer
 
 CFG = {
     "nx": 8,
+    "acoustics": "non-reflecting",
     "length": 1.0,
     "re": 100.0,
     "mach": 0.1,
@@ -157,6 +158,25 @@ def _build(bounds, domain=None):
         (lambda: [OutflowBuffer(1.0, (0, 1), velocity="zero")], "velocity", "frozen, extrapol"),
         (lambda: [InflowBuffer(0.0, (1, 0), (1.0, 0.0))], "span", "lo < hi"),
         (lambda: ["inflow"], "open_boundaries", "InflowBuffer or OutflowBuffer"),
+        (lambda: [OutflowBuffer(1.0, (0, 1), acoustics="absorbing")], "acoustics", "non-refl"),
+        (
+            lambda: [OutflowBuffer(1.0, (0, 1), acoustics="non-reflecting")],
+            "reference_velocity",
+            "needs U_ref",
+        ),
+        (
+            lambda: [
+                OutflowBuffer(
+                    1.0,
+                    (0, 1),
+                    acoustics="non-reflecting",
+                    velocity="frozen",
+                    reference_velocity=1.0,
+                )
+            ],
+            "velocity",
+            "extrapolated",
+        ),
     ],
 )
 def test_bad_open_boundaries_are_rejected(make, parameter, allowed):
@@ -217,3 +237,39 @@ def test_open_boundaries_without_walls_periodic_across():
     assert abs(d["mass_out"] / d["mass_in"] - 1.0) < 0.01
     # measured 6e-4 at t = 4
     assert np.max(np.abs(model.state["u"] - [1.0, 0.0])) < 0.01
+
+
+@pytest.mark.parametrize("direction", ["downstream", "upstream"])
+def test_pulse_leaves_through_the_non_reflecting_boundaries(tmp_path, direction):
+    # measured at nx = 20, L = 4: 0.018 through the outflow, 0.020 through the inflow;
+    # reflecting boundaries return 0.56 and 0.63 in the same window
+    out = tmp_path / direction
+    argv = ["run", "sph-acoustic-pulse", "-q", "-d", str(out), "--direction", direction]
+    assert main(argv + ["--threads", "1"]) == 0
+    figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
+    assert figs["reflection_coefficient"]["value"] < 0.05
+    assert figs["particles_lost"]["value"] == 0.0
+
+
+def test_reflecting_outflow_returns_the_pulse(tmp_path):
+    out = tmp_path / "r"
+    argv = ["run", "sph-acoustic-pulse", "-q", "-d", str(out), "--acoustics", "reflecting"]
+    assert main(argv + ["--threads", "1"]) == 0
+    figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
+    assert figs["reflection_coefficient"]["value"] > 0.3
+
+
+def test_non_reflecting_channel_has_no_acoustic_mode(tmp_path):
+    # the reflecting buffers leave the channel's quarter-wave mode ringing at 1-2 % of U
+    # (test above); the non-reflecting ones let it out: 6e-6 at nx = 20, L = 2
+    runs = {}
+    for ac in ("non-reflecting", "reflecting"):
+        out = tmp_path / ac
+        argv = ["run", "sph-channel-flow", "-q", "-d", str(out), "--nx", "10", "--length", "1"]
+        argv += ["--ramp", "1", "--tf", "4", "--acoustics", ac, "--threads", "1"]
+        assert main(argv) == 0
+        figs = json.loads((out / "summary.json").read_text())["figures"]
+        runs[ac] = {f["name"]: f["value"] for f in figs}
+    assert runs["non-reflecting"]["velocity_deviation"] < 1e-3
+    assert runs["reflecting"]["velocity_deviation"] > 5e-3
+    assert abs(runs["non-reflecting"]["mass_flux_ratio"] - 1.0) < 0.01

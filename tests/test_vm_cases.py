@@ -86,13 +86,16 @@ def test_koumoutsakos_leonard_deviation_measures_the_drag_history():
     assert case.kl_deviation(d, 1000.0) is None
 
 
-def test_restart_is_bit_identical(tmp_path):
+@pytest.mark.parametrize("extra", [{}, {"wake_cut": 0.55}], ids=["no-cut", "far-wake"])
+def test_restart_is_bit_identical(tmp_path, extra):
     # 6 steps straight vs 3 + restart + 3: the split falls inside the rotation pulse and
     # between two Stokes steps (dt_d = 2 dt), so every piece of the checkpoint matters
     # (the first half stops by step count: a tf that is not a sum of the steps in floating
-    # point would shorten the last step and change the physics, not the restart)
-    a = sv.run("cylinder", tmp_path / "a", tf=0.12, post=False, **_RESTART)
-    sv.run("cylinder", tmp_path / "b", tf=0.12, max_steps=3, post=False, **_RESTART)
+    # point would shorten the last step and change the physics, not the restart); with a
+    # wake cut right behind the body the merged far wake is part of it
+    kw = {**_RESTART, **extra}
+    a = sv.run("cylinder", tmp_path / "a", tf=0.12, post=False, **kw)
+    sv.run("cylinder", tmp_path / "b", tf=0.12, max_steps=3, post=False, **kw)
     b = sv.run("cylinder", tmp_path / "b", restart="latest", max_steps=None, post=False)
     da = (a.path / "diagnostics.csv").read_bytes()
     db = (b.path / "diagnostics.csv").read_bytes()
@@ -100,7 +103,9 @@ def test_restart_is_bit_identical(tmp_path):
     assert da == db
     _, ga = a.read(a.snapshots()[-1])
     _, gb = b.read(b.snapshots()[-1])
-    for group in ("particles", "wall"):
+    if extra:
+        assert len(ga["far_wake"]["gamma"]) > 0
+    for group in ga:
         for key, arr in ga[group].items():
             np.testing.assert_array_equal(arr, gb[group][key], err_msg=f"{group}/{key}")
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import math
 import os
 import sys
 from pathlib import Path
@@ -255,7 +256,15 @@ def _main(argv: list[str]) -> int:
         help="compare cylinder runs of different methods: loads, vorticity, wake, streakline, "
         "table (PNGs and report.md)",
     )
-    sp.add_argument("dirs", metavar="DIR", nargs="+", help="run directories of case cylinder")
+    sp.add_argument(
+        "dirs", metavar="DIR", nargs="*", help="run directories of case cylinder (or give --re)"
+    )
+    sp.add_argument(
+        "--re", type=float, help="run the study at this Re first (into OUTPUT/vm, OUTPUT/sph)"
+    )
+    sp.add_argument(
+        "--study", default="quick", help="with --re: quick (minutes, the default) or paper"
+    )
     sp.add_argument("-o", "--output", default="comparison", help="output directory")
     sp = sub.add_parser("convert", help="convert a run's snapshots")
     sp.add_argument("dir", metavar="DIR")
@@ -278,9 +287,26 @@ def _main(argv: list[str]) -> int:
         run, case = _run_case(args.dir)
         return _post(case, run.path, plots_only=args.command == "plot")
     if args.command == "compare":
-        from .post.compare import compare
+        from .post.compare import compare, study_runs
 
-        for p in compare(args.dirs, args.output):
+        dirs = list(args.dirs)
+        if args.re is not None:
+            if dirs:
+                raise ConfigError("re", "give either run directories or --re, not both")
+            if not (math.isfinite(args.re) and args.re > 0):
+                raise ConfigError("re", f"got {args.re}; allowed: a number > 0")
+            for d, run_argv in study_runs(args.re, args.study, args.output):
+                if run_argv:
+                    print(f"compare: sphvortex run {' '.join(run_argv)}")
+                    rc = cmd_run(run_argv)
+                    if rc != 0:
+                        return rc
+                else:
+                    print(f"compare: reusing the completed run {d}")
+                dirs.append(str(d))
+        elif not dirs:
+            raise ConfigError("DIR", "give run directories of case cylinder, or --re RE")
+        for p in compare(dirs, args.output):
             print(f"compare: {p}")
         return 0
     if args.command == "convert":

@@ -17,6 +17,8 @@ r"""SPH open-boundary case: uniform flow through a channel with inflow and outfl
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..config import Param
@@ -27,7 +29,7 @@ from ..sph.ghosts import Wall
 from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
 from .base import Case, Figure, cases
 
-__all__ = ["ChannelFlow"]
+__all__ = ["AcousticPulse", "ChannelFlow"]
 
 
 def _scheme_names() -> tuple[str, ...]:
@@ -77,6 +79,13 @@ class ChannelFlow(Case):
             0.0,
             100.0,
         ),
+        Param(
+            "acoustics",
+            "non-reflecting",
+            "open boundaries: non-reflecting (Lastiwka et al. 2009) or reflecting",
+            str,
+            choices=("non-reflecting", "reflecting"),
+        ),
     )
     defaults = {"tf": 10.0, "cfl": 1.0, "output_dt": 1.0}
     smoke_args = ("--nx", "8", "--length", "1.0")
@@ -97,6 +106,12 @@ class ChannelFlow(Case):
                 "scheme", f"got {name!r}; allowed for method 'sph': {', '.join(sorted(schemes))}"
             )
 
+    def initial(self, cfg, x):
+        """Velocity ``(N, 2)`` and pressure perturbation ``(N,)`` at ``t = 0``."""
+        u = np.zeros_like(x)
+        u[:, 0] = 0.0 if cfg["ramp"] > 0.0 else self.U
+        return u, np.zeros(len(x))
+
     def build(self, cfg):
         self.validate(cfg)
         scheme = cfg.get("scheme") or self.default_scheme
@@ -105,12 +120,16 @@ class ChannelFlow(Case):
         L = max(round(cfg["length"] / dx), 4) * dx
         lat = box_lattice([0.0, 0.0], [L, H], dx)
         T = float(cfg["ramp"])
-        fluid = Particles(lat.x, lat.volume, u=(0.0 if T > 0.0 else U, 0.0))
+        u0, p0 = self.initial(cfg, lat.x)
+        fluid = Particles(lat.x, lat.volume, u=u0, p=p0)
 
         def inflow(t):
             if t >= T:
                 return (U, 0.0)
             return (U * np.sin(0.5 * np.pi * t / T) ** 2, 0.0)
+
+        def u_ref(t):
+            return inflow(t)[0]
 
         pad = 6.0 * dx
         domain = Domain([-pad - H, -H], [L + pad + H, 2.0 * H])
@@ -120,10 +139,17 @@ class ChannelFlow(Case):
             Wall(Rectangle([-pad - 2 * H, H], [L + pad + 2 * H, 2.0 * H]), slip="free-slip",
                  name="top", loads=False),
         ]  # fmt: skip
+        nr = cfg["acoustics"] == "non-reflecting"
+        if nr and cfg["outflow_velocity"] != "extrapolated":
+            raise ConfigError(
+                "outflow_velocity", "allowed with --acoustics non-reflecting: extrapolated"
+            )
         bounds = [
-            InflowBuffer(0.0, (0.0, H), inflow if T > 0.0 else (U, 0.0), name="inflow"),
-            OutflowBuffer(L, (0.0, H), name="outflow", velocity=cfg["outflow_velocity"]),
-        ]
+            InflowBuffer(0.0, (0.0, H), inflow if T > 0.0 else (U, 0.0), name="inflow",
+                         acoustics=cfg["acoustics"]),
+            OutflowBuffer(L, (0.0, H), name="outflow", velocity=cfg["outflow_velocity"],
+                          acoustics=cfg["acoustics"], reference_velocity=u_ref if nr else None),
+        ]  # fmt: skip
         params = {"c0": U / cfg["mach"], "rho0": self.rho0, "nu": U * H / cfg["re"]}
         return schemes.get(scheme, "scheme")(
             fluid,
@@ -227,6 +253,128 @@ class ChannelFlow(Case):
         ax.set_title(f"fluid (o), inflow (s), outflow (^) at t = {float(attrs['t']):.3g}")
         fig.tight_layout()
         path = run.plots / "channel_flow.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        return [path]
+
+
+@cases.register()
+class AcousticPulse(ChannelFlow):
+    r"""A plane pressure pulse leaving the channel: reflection coefficient of an open boundary.
+
+    The uniform stream :math:`U` of ``sph-channel-flow`` (started uniform)
+    carries at :math:`t = 0` a Gaussian pulse
+    :math:`p' = a\,\rho_0 c_0 U e^{-((x - L/2)/w)^2}`, :math:`w = H/4`, with the
+    velocity :math:`u' = \pm p'/(\rho_0 c_0)` of a simple wave, so that it runs
+    only downstream (``--direction downstream``, at :math:`c_0 + U`, to the
+    outflow) or only upstream (at :math:`c_0 - U`, to the inflow). The figure is
+    the reflection coefficient: the largest :math:`|p - p_0|` in the fluid while
+    a reflected pulse would be inside it (from eight widths past the boundary
+    until it would have run back 0.8 L) over its largest value before the
+    pulse arrives. Reflecting boundaries return most of it (fixed outlet
+    pressure: about -0.9; the velocity inlet: about +0.7).
+    """
+
+    name = "sph-acoustic-pulse"
+    description = (
+        "Plane pressure pulse leaving the channel through the outflow or the inflow (SPH "
+        "open boundaries): reflection coefficient, non-reflecting (Lastiwka et al. 2009) or not."
+    )
+    runtime = "~30 s at nx=20 (one thread)"
+    params = (
+        *(p for p in ChannelFlow.params if p.name not in ("length", "ramp")),
+        Param("length", 4.0, "channel length L / H", float, 1.0, 50.0),
+        Param("direction", "downstream", "where the pulse runs", str,
+              choices=("downstream", "upstream")),
+        Param("amplitude", 0.02, "pulse amplitude a of p' = a rho0 c0 U", float, 0.0, 0.2,
+              low_open=True),
+    )  # fmt: skip
+    defaults = {"tf": 1.0, "cfl": 1.0, "output_dt": 0.25}
+    smoke_args = ("--nx", "8", "--length", "2.0")
+    #: the issue's bound on the reflection coefficient
+    tol = 0.05
+    width = 0.25
+
+    def initial(self, cfg, x):
+        c0 = self.U / cfg["mach"]
+        z = self.rho0 * c0
+        L = x[:, 0].max() + 0.5 * self.H / cfg["nx"]
+        p = cfg["amplitude"] * z * self.U * np.exp(-(((x[:, 0] - 0.5 * L) / self.width) ** 2))
+        u = np.zeros_like(x)
+        u[:, 0] = self.U + (1.0 if cfg["direction"] == "downstream" else -1.0) * p / z
+        return u, p
+
+    def validate(self, cfg):
+        super().validate(cfg)
+        _, t_gone, t_back = self.times(cfg)
+        if t_back <= t_gone:
+            raise ConfigError(
+                "length",
+                f"got {cfg['length']:g}; a reflection would leave before the pulse has gone: "
+                "allowed: about 4 H or more (at Mach 0.1)",
+            )
+
+    def build(self, cfg):
+        return super().build({**cfg, "ramp": 0.0})
+
+    def times(self, cfg):
+        """Arrival of the pulse's centre at the boundary; the window of a reflection."""
+        c0 = self.U / cfg["mach"]
+        down = cfg["direction"] == "downstream"
+        speed, back = (c0 + self.U, c0 - self.U) if down else (c0 - self.U, c0 + self.U)
+        dx = self.H / cfg["nx"]
+        L = max(round(cfg["length"] / dx), 4) * dx
+        t_hit = 0.5 * L / speed
+        return t_hit, t_hit + 8.0 * self.width / speed, t_hit + 0.8 * L / back
+
+    def summary(self, run):
+        cfg = run.config
+        d = run.diagnostics()
+        t = np.asarray(d["t"])
+        c0 = self.U / cfg["mach"]
+        dp = np.maximum(np.asarray(d["p_max"]), -np.asarray(d["p_min"]))
+        t_hit, t_gone, t_back = self.times(cfg)
+        before, after = t < 0.7 * t_hit, (t > t_gone) & (t < t_back)
+        r = math.nan
+        if np.any(before) and np.any(after):
+            r = float(dp[after].max() / dp[before].max())
+        side = "outflow" if cfg["direction"] == "downstream" else "inflow"
+        src = (
+            f"max |p - p0| for {t_gone:.3g} < t < {t_back:.3g} over max before {0.7 * t_hit:.3g} "
+            f"(pulse through the {side}, {cfg['acoustics']}; c0 = {c0:g})"
+        )
+        tol = self.tol if cfg["acoustics"] == "non-reflecting" else math.inf
+        return [
+            Figure("reflection_coefficient", r, 0.0, tol, source=src),
+            Figure(
+                "particles_lost",
+                float(np.max(np.abs(d["n_lost"]))),
+                0.0,
+                0.0,
+                source="initial + created - removed - present, every step",
+            ),
+        ]
+
+    def plot(self, run):
+        """``pulse.png``: the largest pressure perturbation in the fluid over time."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        d = run.diagnostics()
+        if len(d.get("t", ())) < 2:
+            return []
+        fig, ax = plt.subplots(figsize=(7, 4))
+        dp = np.maximum(np.asarray(d["p_max"]), -np.asarray(d["p_min"]))
+        ax.semilogy(d["t"], np.maximum(dp, 1e-16))
+        for tm in self.times(run.config):
+            ax.axvline(tm, color="k", lw=0.5, ls=":")
+        ax.set_xlabel("t [H/U]")
+        ax.set_ylabel("max |p - p0| in the fluid")
+        ax.set_title(f"pulse {run.config['direction']}, {run.config['acoustics']} boundaries")
+        fig.tight_layout()
+        path = run.plots / "pulse.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
         return [path]

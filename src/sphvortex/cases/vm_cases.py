@@ -743,6 +743,8 @@ class Cylinder(CylinderFlow):
               2.0, 1000.0),
         Param("mach", 0.1, "sph: U / c0", float, 0.0, 0.5, low_open=True),
         Param("p0", 1.0, "sph: background pressure of (3-1) [ρU²]", float, 0.0, 1e4),
+        Param("acoustics", "non-reflecting", "sph: open boundaries non-reflecting (Lastiwka "
+              "et al. 2009) or reflecting", str, choices=("non-reflecting", "reflecting")),
         Param("streak_fraction", 0.16, "sph: share of the oldest particles drawn as the "
               "streakline (the paper: 0.7 of 4.4 million)", float, 0.0, 1.0, low_open=True),
     )  # fmt: skip
@@ -750,7 +752,8 @@ class Cylinder(CylinderFlow):
         "vm": ("kick_mode", "kick", "kick_start", "kick_duration", "core", "core_ratio",
                "diffusion", "diffusion_every", "drop_tol", "max_particles", "wake_cut",
                "far_wake", "far_cell", "fmm_tol", "probes"),
-        "sph": ("upstream", "downstream", "width", "mach", "p0", "streak_fraction"),
+        "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics",
+                "streak_fraction"),
     }  # fmt: skip
     # the validated setting of docs/validation.md: 10 periods of developed shedding by
     # t = 100, the wake kept over 10 D behind the body
@@ -793,7 +796,7 @@ class Cylinder(CylinderFlow):
         if cfg["method"] == "sph":
             return self.sph_layout(cfg).model(
                 cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
-                cfg["p0"],
+                cfg["p0"], acoustics=cfg["acoustics"],
             )  # fmt: skip
         rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
         return self.build_vm(

@@ -26,7 +26,22 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["compare"]
+__all__ = ["STUDIES", "compare", "study_runs"]
+
+#: the runs of ``sphvortex compare --re RE [--study NAME]``, per method (command-line
+#: options of ``sphvortex run cylinder``). ``quick``: a few minutes on 2 cores, the
+#: vortex method to periodic shedding at coarse resolution and SPH through the start-up;
+#: ``paper``: the paper's resolutions (SPH D/dx = 140 needs MPI and a cluster).
+STUDIES = {
+    "quick": {
+        "vm": ("--resolution", "64", "--dt", "0.1", "--tf", "40", "--output-dt", "10"),
+        "sph": ("--resolution", "10", "--tf", "10", "--output-dt", "5"),
+    },
+    "paper": {
+        "vm": ("--paper", "--dt", "0.02", "--tf", "100", "--output-dt", "10"),
+        "sph": ("--paper", "--tf", "100", "--output-dt", "10"),
+    },
+}
 
 _STYLE = {"vm": ("C0", "vortex method"), "sph": ("C3", "SPH")}
 
@@ -267,3 +282,28 @@ def compare(run_dirs, out_dir) -> list[Path]:
     written.append(out / "report.md")
     written[-1].write_text("\n".join(lines) + "\n")
     return written
+
+
+def study_runs(re: float, study: str, out_dir) -> list[tuple[Path, list[str]]]:
+    """``(run directory, argv of sphvortex run)`` per method of a study at ``re``.
+
+    A completed run directory is reused as it is, an unfinished one continued
+    from its latest checkpoint.
+    """
+    import json
+
+    if study not in STUDIES:
+        raise ConfigError("study", f"got {study!r}; allowed: {', '.join(STUDIES)}")
+    out = []
+    for method, opts in STUDIES[study].items():
+        d = Path(out_dir) / method
+        argv = ["cylinder", "--method", method, "--re", f"{re:g}", *opts, "-d", str(d)]
+        info = d / "run.json"
+        if info.is_file():
+            try:
+                done = json.loads(info.read_text()).get("completed", False)
+            except (OSError, ValueError):
+                done = False
+            argv = [] if done else ["cylinder", "--restart", "latest", "-d", str(d)]
+        out.append((d, argv))
+    return out

@@ -47,6 +47,42 @@ change set:
 
 Every particle that enters or leaves the fluid or the buffers is counted
 with its mass (:meth:`OpenBoundary.diagnostics`): nothing is lost silently.
+
+Non-reflecting treatment (``acoustics="non-reflecting"``, after Lastiwka,
+Basa & Quinlan 2009, Int. J. Numer. Meth. Fluids 61:709–724)
+    Plane acoustic waves normal to the boundary carry the Riemann invariants
+    :math:`J^\pm = u_n \pm p'/(\rho_0 c_0)` of the linearised equations
+    (:math:`u_n` along the outward normal of the fluid, :math:`p'` the
+    pressure perturbation). After every step the buffer takes the section
+    means :math:`\bar u_n, \bar p` of the fluid within :math:`r_c` of the
+    plane and sets its state so that the characteristic leaving the fluid
+    is extrapolated and the one entering it carries no wave:
+
+    * inflow: the incoming invariant is that of the prescribed stream,
+      :math:`J^- = U_n(t) - 0` (:math:`U_n` the inflow speed along the
+      outward normal, no pressure perturbation), and the outgoing one
+      :math:`J^+ = \bar u_n + (\bar p - p_{\rm ref})/(\rho_0 c_0)` (running
+      upstream) is extrapolated: :math:`u_{b,n} = (J^+ + U_n)/2`,
+      :math:`p_b = p_{\rm ref} + \rho_0 c_0 (J^+ - U_n)/2`, the tangential
+      velocity prescribed. The inflow velocity is then :math:`U(t)` up to
+      the velocity of the wave leaving through it. Keeping :math:`u = U(t)`
+      exactly, as a velocity inlet does, cannot let a wave through: a fixed
+      velocity is an acoustically rigid end (reflection coefficient +1 in
+      linear theory, 0.75 measured with the density from the outgoing
+      invariant alone). :math:`p_{\rm ref}` is the EOS's :math:`p_0` (the
+      outlet's): a steady inlet pressure :math:`p_0 + \Delta p` shifts the
+      mean inflow by :math:`\Delta p/(2\rho_0 c_0)`;
+    * outflow: the outgoing :math:`J^+ = \bar u_n + (\bar p - p_{\rm out})/(\rho_0 c_0)`
+      is extrapolated and the incoming one set to its reference
+      :math:`J^- = U_{\rm ref}(t)`:
+      :math:`u_{b,n} = (J^+ + U_{\rm ref})/2`,
+      :math:`p_b = p_{\rm out} + \rho_0 c_0 (J^+ - U_{\rm ref})/2`, the
+      tangential velocity extrapolated.
+
+    The density follows from :math:`p_b` by (3-1). With the default
+    ``"reflecting"`` the inlet density is extrapolated and the outlet
+    pressure fixed, which reflects sound (the quarter-wave mode of the
+    channel case).
 """
 
 from __future__ import annotations
@@ -62,6 +98,13 @@ __all__ = ["InflowBuffer", "OpenBoundary", "OutflowBuffer"]
 _KEYS = ("x", "u", "rho", "m", "id")
 _SIDES = ("lower", "upper")
 _OUT_VELOCITY = ("frozen", "extrapolated")
+_ACOUSTICS = ("reflecting", "non-reflecting")
+
+
+def _acoustics(value) -> str:
+    if value not in _ACOUSTICS:
+        raise ConfigError("acoustics", f"got {value!r}; allowed: one of {', '.join(_ACOUSTICS)}")
+    return value
 
 
 def _empty(dim):
@@ -198,6 +241,20 @@ class OpenBoundary:
                     f"an opening [{lo:g}, {hi:g}] between the walls",
                 )
 
+    def section_mean(self, fluid):
+        r"""Mean outward-normal velocity, tangential velocity and pressure of the fluid
+        within :math:`r_c` of the plane (None if no particle is there)."""
+        s = -self.normal_coord(fluid["x"])
+        near = (s > 0.0) & (s < self.rc)
+        if not np.any(near):
+            return None
+        u = fluid["u"][near]
+        p = self.eos.pressure(fluid["rho"][near])
+        # outward normal of the fluid at this boundary: towards the buffer
+        un = self.sign * float(np.mean(u[:, self.axis]))
+        ut = float(np.mean(u[:, 1 - self.axis]))
+        return un, ut, float(np.mean(p))
+
     def normal_coord(self, x) -> np.ndarray:
         r""":math:`s = \sigma(x_a - x_b)`, positive on the buffer's side of the plane."""
         return self.sign * (x[:, self.axis] - self.position)
@@ -277,13 +334,22 @@ class InflowBuffer(OpenBoundary):
         :math:`U`, constant or ``U(t)`` returning a pair; its component along
         the inward normal must be positive (constant) or non-negative at
         every time (callable: a ramp may start from rest).
+    acoustics : {"reflecting", "non-reflecting"}
+        Density extrapolated (default), or from the outgoing characteristic
+        (module docstring).
     """
 
     kind = "inflow"
     crossings = ("created", "in")
 
-    def __init__(self, position, span, velocity, axis=0, side="lower", depth=None, name=None):
+    def __init__(
+        self, position, span, velocity, axis=0, side="lower", depth=None, name=None,
+        acoustics="reflecting",
+    ):  # fmt: skip
         super().__init__(position, span, axis, side, depth, name)
+        self.acoustics = _acoustics(acoustics)
+        #: velocity of the buffer set by the non-reflecting treatment after a step
+        self.u_now = None
         if callable(velocity):
             self._U = velocity
         else:
@@ -308,7 +374,22 @@ class InflowBuffer(OpenBoundary):
             )
         return v
 
+    def checkpoint(self) -> dict[str, np.ndarray]:
+        out = super().checkpoint()
+        out[f"ob_{self.name}_u_now"] = (
+            np.full(2, np.nan) if self.u_now is None else np.array(self.u_now)
+        )
+        return out
+
+    def restore(self, data: dict) -> None:
+        u = data.pop(f"ob_{self.name}_u_now", None)
+        super().restore(data)
+        self.u_now = None if u is None or np.isnan(np.asarray(u)).any() else np.array(u)
+
     def velocity(self, t):
+        if self.acoustics == "non-reflecting" and self.u_now is not None:
+            # the characteristic state of the last step, held through the stages
+            return np.broadcast_to(self.u_now, self.p["x"].shape)
         return np.broadcast_to(self._u_at(t), self.p["x"].shape)
 
     def bind(self, scheme) -> None:
@@ -356,15 +437,34 @@ class InflowBuffer(OpenBoundary):
             self.p = _join(self.p, new)
             self.counts["n_created"] += n
             self.masses["mass_created"] += float(np.sum(new["m"]))
-        self.extrapolate(fluid)
+        self.extrapolate(fluid, t)
         return moved
 
-    def extrapolate(self, fluid) -> None:
-        """Buffer density = mean fluid density within ``r_c`` of the plane (zero gradient)."""
+    def extrapolate(self, fluid, t=0.0) -> None:
+        """Buffer density from the fluid within ``r_c`` of the plane.
+
+        Reflecting: the mean density (zero gradient). Non-reflecting: the
+        pressure that keeps the outgoing invariant (module docstring).
+        """
         s = -self.normal_coord(fluid["x"])
         near = (s > 0.0) & (s < self.rc)
-        if np.any(near):
+        if not np.any(near):
+            return
+        if self.acoustics == "reflecting":
             self.p["rho"] = np.full(len(self), float(np.mean(fluid["rho"][near])))
+            return
+        un, _, p = self.section_mean(fluid)
+        U = self._u_at(t)
+        # the inflow speed along the same (outward) normal: negative, it enters
+        u_in = self.sign * float(U[self.axis])
+        z = self.eos.rho0 * self.eos.c0
+        j_out = un + (p - self.eos.p0) / z
+        u = np.array(U, dtype=np.float64)
+        u[self.axis] = self.sign * 0.5 * (j_out + u_in)
+        self.u_now = u
+        self.p["u"] = np.array(np.broadcast_to(u, self.p["x"].shape))
+        pb = self.eos.p0 + 0.5 * z * (j_out - u_in)
+        self.p["rho"] = np.full(len(self), float(self.eos.density(np.array([pb]))[0]))
 
 
 class OutflowBuffer(OpenBoundary):
@@ -383,6 +483,13 @@ class OutflowBuffer(OpenBoundary):
         ``"extrapolated"``: after every step all take the mean velocity of
         the fluid within :math:`r_c` upstream of the plane (zero normal
         gradient, section mean, as for the inflow density).
+    acoustics : {"reflecting", "non-reflecting"}
+        Pressure fixed at :math:`p_{\rm out}` (default), or the characteristic
+        state of the module docstring (needs ``reference_velocity`` and
+        ``velocity="extrapolated"``).
+    reference_velocity : float or callable, optional
+        :math:`U_{\rm ref}(t)`, the outflow speed along the outward normal that
+        carries no wave (the mean speed through the channel).
     """
 
     kind = "outflow"
@@ -398,8 +505,27 @@ class OutflowBuffer(OpenBoundary):
         name=None,
         pressure=None,
         velocity="extrapolated",
+        acoustics="reflecting",
+        reference_velocity=None,
     ):
         super().__init__(position, span, axis, side, depth, name)
+        self.acoustics = _acoustics(acoustics)
+        if self.acoustics == "non-reflecting":
+            if velocity != "extrapolated":
+                raise ConfigError(
+                    "velocity", f"got {velocity!r}; allowed with non-reflecting: extrapolated"
+                )
+            if reference_velocity is None:
+                raise ConfigError(
+                    "reference_velocity", "the non-reflecting outflow needs U_ref (or U_ref(t))"
+                )
+        if reference_velocity is None or callable(reference_velocity):
+            self._uref = reference_velocity
+        else:
+            v = float(reference_velocity)
+            if not math.isfinite(v):
+                raise ConfigError("reference_velocity", f"got {v!r}; allowed: a finite number")
+            self._uref = lambda t, v=v: v
         if pressure is not None and not math.isfinite(float(pressure)):
             raise ConfigError("pressure", f"got {pressure!r}; allowed: a finite number")
         self.pressure = pressure
@@ -439,6 +565,25 @@ class OutflowBuffer(OpenBoundary):
             s = -self.normal_coord(x)
             near = (s > 0.0) & (s < self.rc) & ~cross
             if np.any(near):
-                um = fluid["u"][near].mean(axis=0)
-                self.p["u"] = np.array(np.broadcast_to(um, self.p["u"].shape))
+                if self.acoustics == "non-reflecting":
+                    self._characteristic_state({k: fluid[k][near] for k in ("x", "u", "rho")}, t)
+                else:
+                    um = fluid["u"][near].mean(axis=0)
+                    self.p["u"] = np.array(np.broadcast_to(um, self.p["u"].shape))
         return cross
+
+    def _characteristic_state(self, near, t) -> None:
+        # section means of the fluid next to the plane (all of `near` lies within r_c)
+        un = self.sign * float(np.mean(near["u"][:, self.axis]))
+        ut = float(np.mean(near["u"][:, 1 - self.axis]))
+        p = float(np.mean(self.eos.pressure(near["rho"])))
+        p_out = self.eos.p0 if self.pressure is None else float(self.pressure)
+        z = self.eos.rho0 * self.eos.c0
+        j_out = un + (p - p_out) / z
+        u_ref = float(self._uref(t))
+        u = np.empty(2)
+        u[self.axis] = self.sign * 0.5 * (j_out + u_ref)
+        u[1 - self.axis] = ut
+        pb = p_out + 0.5 * z * (j_out - u_ref)
+        self.p["u"] = np.array(np.broadcast_to(u, self.p["u"].shape))
+        self.p["rho"] = np.full(len(self), float(self.eos.density(np.array([pb]))[0]))
