@@ -245,7 +245,7 @@ def test_pulse_leaves_through_the_non_reflecting_boundaries(tmp_path, direction)
     # reflecting boundaries return 0.56 and 0.63 in the same window
     out = tmp_path / direction
     argv = ["run", "sph-acoustic-pulse", "-q", "-d", str(out), "--direction", direction]
-    assert main(argv + ["--threads", "1"]) == 0
+    assert main([*argv, "--threads", "1"]) == 0
     figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
     assert figs["reflection_coefficient"]["value"] < 0.05
     assert figs["particles_lost"]["value"] == 0.0
@@ -254,7 +254,7 @@ def test_pulse_leaves_through_the_non_reflecting_boundaries(tmp_path, direction)
 def test_reflecting_outflow_returns_the_pulse(tmp_path):
     out = tmp_path / "r"
     argv = ["run", "sph-acoustic-pulse", "-q", "-d", str(out), "--acoustics", "reflecting"]
-    assert main(argv + ["--threads", "1"]) == 0
+    assert main([*argv, "--threads", "1"]) == 0
     figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
     assert figs["reflection_coefficient"]["value"] > 0.3
 
