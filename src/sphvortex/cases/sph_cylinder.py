@@ -8,7 +8,8 @@ follows the smooth law
     U(t) = U\sin^2\frac{\pi t}{2T}\quad (t < T), \qquad U(t) = U \quad (t \ge T),
 
 and leaves through an outflow buffer at :math:`x = L_d` (Federico et al.
-2012, :mod:`sphvortex.sph.open_boundaries`); the lateral walls
+2012, :mod:`sphvortex.sph.open_boundaries`), both non-reflecting by default
+(Lastiwka et al. 2009: the start-up's sound leaves the domain); the lateral walls
 :math:`y = \pm W/2` are free-slip and the cylinder is no-slip, both by
 fixed ghost particles (Marrone et al. 2011). This is the frame of a cylinder
 accelerated from rest at :math:`-\dot U(t)` in fluid at rest: the fictitious
@@ -89,7 +90,7 @@ class SPHCylinderLayout:
         area = (self.x1 - self.x0) * (self.y1 - self.y0) - 0.25 * math.pi * self.D**2
         return int(area / self.dx**2)
 
-    def model(self, scheme, integrator, re, mach, ramp, p0, **extra):
+    def model(self, scheme, integrator, re, mach, ramp, p0, acoustics="non-reflecting", **extra):
         """The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`)."""
         if scheme not in schemes:
             raise ConfigError(
@@ -113,10 +114,13 @@ class SPHCylinderLayout:
                  name="top", loads=False),
             Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D),
         ]  # fmt: skip
+        nr = acoustics == "non-reflecting"
         bounds = [
-            InflowBuffer(x0, (y0, y1), lambda t: (speed(t), 0.0), name="inflow"),
-            OutflowBuffer(x1, (y0, y1), name="outflow", velocity="extrapolated"),
-        ]
+            InflowBuffer(x0, (y0, y1), lambda t: (speed(t), 0.0), name="inflow",
+                         acoustics=acoustics),
+            OutflowBuffer(x1, (y0, y1), name="outflow", velocity="extrapolated",
+                          acoustics=acoustics, reference_velocity=speed if nr else None),
+        ]  # fmt: skip
         domain = Domain([x0 - pad - D, y0 - pad - D], [x1 + pad + D, y1 + pad + D])
         return schemes.get(scheme, "scheme")(
             fluid,
