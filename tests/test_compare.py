@@ -51,3 +51,30 @@ def test_compare_rejects_other_cases_and_mixed_reynolds_numbers(runs, tmp_path, 
     assert main(argv) == 0
     assert main(["compare", str(out["vm"]), str(re100), "-o", str(tmp_path / "r2")]) != 0
     assert "different Re" in capsys.readouterr().err
+
+
+def test_compare_needs_runs_or_re(capsys):
+    assert main(["compare"]) != 0
+    assert "DIR" in capsys.readouterr().err
+    assert main(["compare", "somewhere", "--re", "140"]) != 0
+    assert "either run directories or --re" in capsys.readouterr().err
+    assert main(["compare", "--re", "-5"]) != 0
+    assert "re" in capsys.readouterr().err
+
+
+def test_study_reuses_completed_runs_and_continues_unfinished(tmp_path):
+    import json
+
+    from sphvortex.post.compare import STUDIES, study_runs
+
+    (tmp_path / "vm").mkdir()
+    (tmp_path / "vm" / "run.json").write_text(json.dumps({"completed": True}))
+    (tmp_path / "sph").mkdir()
+    (tmp_path / "sph" / "run.json").write_text(json.dumps({"completed": False}))
+    runs = dict(study_runs(140.0, "quick", tmp_path))
+    assert runs[tmp_path / "vm"] == []
+    assert runs[tmp_path / "sph"][:3] == ["cylinder", "--restart", "latest"]
+    fresh = dict(study_runs(1000.0, "paper", tmp_path / "new"))
+    argv = fresh[tmp_path / "new" / "sph"]
+    assert argv[:5] == ["cylinder", "--method", "sph", "--re", "1000"]
+    assert "--paper" in argv and set(STUDIES) == {"quick", "paper"}

@@ -34,7 +34,18 @@ __all__ = ["STUDIES", "compare", "study_runs"]
 #: ``paper``: the paper's resolutions (SPH D/dx = 140 needs MPI and a cluster).
 STUDIES = {
     "quick": {
-        "vm": ("--resolution", "64", "--dt", "0.1", "--tf", "40", "--output-dt", "10"),
+        "vm": (
+            "--resolution",
+            "64",
+            "--dt",
+            "0.1",
+            "--tf",
+            "40",
+            "--output-dt",
+            "10",
+            "--periods",
+            "5",
+        ),
         "sph": ("--resolution", "10", "--tf", "10", "--output-dt", "5"),
     },
     "paper": {
