@@ -402,7 +402,7 @@ class InflowBuffer(OpenBoundary):
         n = len(x)
         self.p = {
             "x": x,
-            "u": np.array(self.velocity(0.0)[:1].repeat(n, axis=0)),
+            "u": np.array(np.broadcast_to(self._u_at(0.0), (n, 2))),
             "rho": np.full(n, self.rho_new),
             "m": np.full(n, self.m_new),
             "id": scheme.ids.allocate(n),

@@ -849,6 +849,58 @@ class WCSPH(Model):
         )  # fmt: skip
         return out
 
+    def fields(self, groups: dict, t: float, points: np.ndarray) -> dict[str, np.ndarray]:
+        r"""Velocity, pressure, density and vorticity at ``points`` from a snapshot.
+
+        Shepard-normalised kernel interpolation over the fluid and the
+        open-boundary buffers,
+
+        .. math:: f(x) = \frac{\sum_j V_j f_j W(x - x_j)}{\sum_j V_j W(x - x_j)},
+
+        the particle values of (2-23) smoothed once more; NaN where the kernel
+        sum is below half its bulk value (inside a solid, outside the fluid).
+        The vorticity is the snapshot's particle curl (:meth:`vorticity`).
+        """
+        names = ["fluid", *(b.name for b in self._open)]
+        parts = [groups[n] for n in names if n in groups and len(groups[n]["x"])]
+        xs = np.concatenate([np.asarray(g["x"]) for g in parts])
+        vs = np.concatenate([np.asarray(g["m"]) / np.asarray(g["rho"]) for g in parts])
+        cols = {
+            "u_x": np.concatenate([np.asarray(g["u"])[:, 0] for g in parts]),
+            "u_y": np.concatenate([np.asarray(g["u"])[:, 1] for g in parts]),
+            "p": np.concatenate([np.asarray(g["p"]) for g in parts]),
+            "rho": np.concatenate([np.asarray(g["rho"]) for g in parts]),
+        }
+        points = np.ascontiguousarray(points, dtype=np.float64)
+        d = self.domain
+        per = any(d.periodic)
+        nl = NeighbourList(
+            points, self.rc, box=(d.lower, d.upper) if per else None,
+            periodic=d.periodic if per else False, sources=xs, geometry=False,
+        )  # fmt: skip
+        args = (self._kcode, self.kernel.sigma, self.h, self.rc**2, points, xs)
+        out = {}
+        for name, v in cols.items():
+            out[name] = self._shepard_ratio(args, vs, vs * v, nl, 0.5)
+        fluid = groups.get("fluid", {})
+        if "vorticity" in fluid:
+            # the curl is a fluid quantity (buffers carry none): normalised over the fluid
+            nf = len(fluid["x"])
+            vf = np.concatenate([vs[:nf], np.zeros(len(xs) - nf)])
+            om = np.concatenate([np.asarray(fluid["vorticity"]), np.zeros(len(xs) - nf)])
+            out["vorticity"] = self._shepard_ratio(args, vf, vf * om, nl, 0.5)
+        u = np.column_stack([out.pop("u_x"), out.pop("u_y")])
+        return {"u": u, **out}
+
+    def _shepard_ratio(self, args, vol, weighted, nl, floor):
+        den = np.empty(nl.offsets.shape[0] - 1)
+        num = np.empty_like(den)
+        eq.shepard(*args, vol, nl.offsets, nl.indices, self.domain.period, den)
+        eq.shepard(*args, weighted, nl.offsets, nl.indices, self.domain.period, num)
+        ok = den > floor
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(ok, num / np.where(ok, den, 1.0), np.nan)
+
     def snapshot(self):
         s = self.state
         out = {
