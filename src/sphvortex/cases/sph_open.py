@@ -36,6 +36,17 @@ def _scheme_names() -> tuple[str, ...]:
     return ("delta", *sorted(n for n in schemes if n != "delta"))
 
 
+def _lost(d) -> Figure:
+    """Particle bookkeeping of the open boundaries: none lost, ever."""
+    return Figure(
+        "particles_lost",
+        float(np.max(np.abs(d["n_lost"]))),
+        0.0,
+        0.0,
+        source="initial + created - removed - present, every step",
+    )
+
+
 def _slope(t, y):
     """Least-squares slope of ``y(t)``: the cumulative mass is a staircase of layers."""
     t = np.asarray(t, dtype=np.float64)
@@ -205,13 +216,7 @@ class ChannelFlow(Case):
                 self._tol["u_dev"],
                 source=f"max |u - U| / U over the fluid, snapshots t >= {0.5 * t_end:.3g}",
             ),
-            Figure(
-                "particles_lost",
-                float(np.max(np.abs(d["n_lost"]))),
-                0.0,
-                0.0,
-                source="initial + created - removed - present, every step",
-            ),
+            _lost(d),
         ]
 
     def plot(self, run):
@@ -346,13 +351,7 @@ class AcousticPulse(ChannelFlow):
         tol = self.tol if cfg["acoustics"] == "non-reflecting" else math.inf
         return [
             Figure("reflection_coefficient", r, 0.0, tol, source=src),
-            Figure(
-                "particles_lost",
-                float(np.max(np.abs(d["n_lost"]))),
-                0.0,
-                0.0,
-                source="initial + created - removed - present, every step",
-            ),
+            _lost(d),
         ]
 
     def plot(self, run):

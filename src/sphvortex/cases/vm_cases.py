@@ -377,7 +377,6 @@ class CylinderFlow(Case):
         and the velocity (3-14) on the wake axis
         (:func:`~sphvortex.vortex.fields.recirculation_length`), instantaneous values.
         """
-        from ..io.atomic import write_text
         from ..vortex import fields
 
         model = self.build(self.config_of(run))
@@ -404,6 +403,12 @@ class CylinderFlow(Case):
             )
             lr = fields.recirculation_length(self.axis, u[:, 0], 0.5 * self.D)
             rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
+        return self._write_wake(run, rows)
+
+    @staticmethod
+    def _write_wake(run, rows: list[dict]) -> list[dict]:
+        from ..io.atomic import write_text
+
         text = "t,separation_upper_deg,separation_lower_deg,recirculation_length\n" + "".join(
             f"{r['t']:.10g},{r['separation_upper']:.6g},{r['separation_lower']:.6g},{r['lr']:.6g}\n"
             for r in rows
@@ -854,7 +859,6 @@ class Cylinder(CylinderFlow):
         """
         if self.config_of(run)["method"] != "sph":
             return super().wake(run)
-        from ..io.atomic import write_text
         from ..vortex import fields
         from .sph_cylinder import axis_profile, wall_profile
 
@@ -874,12 +878,7 @@ class Cylinder(CylinderFlow):
                 else math.nan
             )
             rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
-        text = "t,separation_upper_deg,separation_lower_deg,recirculation_length\n" + "".join(
-            f"{r['t']:.10g},{r['separation_upper']:.6g},{r['separation_lower']:.6g},{r['lr']:.6g}\n"
-            for r in rows
-        )
-        write_text(run.path / "wake.csv", text)
-        return rows
+        return self._write_wake(run, rows)
 
     def plot(self, run):
         """vm: as :meth:`CylinderFlow.plot`; sph: ``wake.png`` (:meth:`plot_sph`) and forces."""

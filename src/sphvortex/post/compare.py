@@ -220,9 +220,16 @@ def compare(run_dirs, out_dir) -> list[Path]:
             w = np.asarray(p["omega"])
             lim = max(float(np.percentile(np.abs(w), 99.0)), 1e-12)
             ax.scatter(p["x"][:, 0], p["x"][:, 1], c=w, s=0.3, cmap="RdBu_r", vmin=-lim, vmax=lim)
+            title = f"vortex method: {len(w)} vortices at t = {float(attrs['t']):.4g} D/U"
+            far = groups.get("far_wake")
+            if far is not None and len(far["gamma"]):
+                g = np.asarray(far["gamma"])
+                ax.scatter(far["x"][:, 0], far["x"][:, 1], c=np.sign(g), s=2.0, cmap="RdBu_r",
+                           vmin=-1.5, vmax=1.5, marker="s")  # fmt: skip
+                title += f" and {len(g)} merged far-wake elements (squares)"
             ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
             ax.set_aspect("equal")
-            ax.set_title(f"vortex method: {len(w)} vortices at t = {float(attrs['t']):.4g} D/U")
+            ax.set_title(title, fontsize=9)
         fig.tight_layout()
         written.append(out / "vm_wake.png")
         fig.savefig(written[-1], dpi=110)
