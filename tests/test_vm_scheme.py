@@ -241,15 +241,14 @@ def test_wake_cut_keeps_kelvin_bookkeeping():
     assert worst < 1e-13
 
 
-def test_wake_cut_keeps_the_impulse_force_continuous():
+@pytest.mark.parametrize("far_wake", ["dropped", "merged"])
+def test_wake_cut_keeps_the_impulse_force_continuous(far_wake):
     # the removed vortices keep their impulse (carried on with the stream): the impulse
     # route still agrees with the wall-stress route as it does without the cut (1.6 % at
     # Re = 100, 64 panels; 1.7 % with the cut at 1.5 D; without the stored impulse a Re = 140
     # run showed Cd_impulse = -5.7 after a cut)
-    # (far_wake="dropped": merged elements carried at U 1.5 D behind the body, where the
-    # fluid is much slower, break the impulse route's kinematics: 6 % by step 38)
     kw = {"perturbation": "rotation", "perturbation_amplitude": 1.0, "perturbation_duration": 0.2}
-    m = _cylinder(n=64, re=100.0, dt=0.05, wake_cut=1.5, far_wake="dropped", **kw)
+    m = _cylinder(n=64, re=100.0, dt=0.05, wake_cut=1.5, far_wake=far_wake, **kw)
     t, gap = 0.0, []
     for s in range(40):
         m.step(t, m.dt, s)
@@ -272,15 +271,13 @@ def test_far_wake_merge_keeps_circulation_and_centroid_per_sign():
         a, b = gf * sign > 0, f["gamma"] * sign > 0
         assert abs(f["gamma"][b].sum() - gf[a].sum()) < 1e-12
         np.testing.assert_allclose(
-            (f["gamma"][b, None] * f["x0"][b]).sum(0), (gf[a, None] * xf[a]).sum(0), atol=1e-11
+            (f["gamma"][b, None] * f["x"][b]).sum(0), (gf[a, None] * xf[a]).sum(0), atol=1e-11
         )
-    # carried by the stream: positions at t = 3 are one unit downstream
-    np.testing.assert_allclose(m.far_positions(3.0), f["x0"] + [1.0, 0.0], rtol=0, atol=1e-15)
 
 
 def test_far_wake_induces_the_point_vortex_velocity_far_away():
     m = _cylinder(wake_cut=5.0, far_cell=0.5)
-    m.far = {"x0": np.array([[10.0, 0.0]]), "t0": np.zeros(1), "gamma": np.array([2.0])}
+    m.far = {"x": np.array([[10.0, 0.0]]), "gamma": np.array([2.0])}
     u = m.far_velocity(0.0, np.array([[0.0, 0.0], [10.0, 3.0]]))
     # Gamma / (2 pi r), counter-clockwise; the Gaussian core of 0.25 is e^-(r/0.25)^2 off
     np.testing.assert_allclose(u[0], [0.0, -2.0 / (2 * np.pi * 10.0)], rtol=1e-9, atol=1e-12)

@@ -291,10 +291,12 @@ class VortexMethod(Model):
         ``"merged"`` (default): the removed vortices of each step are merged,
         per sign and per square cell of side ``far_cell``, into far-wake
         elements that keep the group's circulation and its centroid
-        (:math:`\Gamma = \sum\Gamma_k`, :math:`x = \sum\Gamma_k x_k/\Gamma`),
-        are carried on with the free stream without diffusion, and keep
-        inducing their velocity (Gaussian core of radius ``far_cell``/2) at the
-        vortices, at the wall and at the probes. ``"dropped"``: they are
+        (:math:`\Gamma = \sum\Gamma_k`, :math:`x = \sum\Gamma_k x_k/\Gamma`,
+        so the impulse is unchanged), move with the flow (RK4, the velocity of
+        all vortices, far wake and bound sheet at them, from the same sums)
+        without diffusing, and induce their velocity (Gaussian core of radius
+        ``far_cell``/2) at the vortices, at the wall and at the probes; the
+        impulse route then takes their impulse where they are. ``"dropped"``: they are
         deleted, so their induced velocity vanishes at the cut. Measured at
         Re = 100 (docs/validation.md): deleting them at 5, 10, 25 D lowers the
         lift amplitude to 26 %, 50 %, 80 % of the 2D references, because the
@@ -465,7 +467,11 @@ class VortexMethod(Model):
             self.far_cell = 0.5 * (self.length if math.isfinite(self.length) else 1.0)
         self.far_cell = _real("far_cell", self.far_cell)
         #: merged far-wake elements: position at creation, creation time, circulation
-        self.far = {"x0": np.zeros((0, 2)), "t0": np.zeros(0), "gamma": np.zeros(0)}
+        self.far = {"x": np.zeros((0, 2)), "gamma": np.zeros(0)}
+        #: far-wake positions of the RK4 stage being evaluated (None: ``far["x"]``)
+        self._xf_stage = None
+        #: far-wake velocity from the last :meth:`velocity` call
+        self._far_u = np.zeros((0, 2))
         #: time of the state (the far wake's positions in a snapshot)
         self._t = 0.0
         self._schemes: dict[float, object] = {}
@@ -628,10 +634,9 @@ class VortexMethod(Model):
             u = u + self.far_velocity(t, x if targets is None else targets)
         return u
 
-    def far_positions(self, t: float) -> np.ndarray:
-        """Positions of the merged far-wake elements at ``t`` (carried by the free stream)."""
-        f = self.far
-        return f["x0"] + (t - f["t0"])[:, None] * np.asarray(self.u_inf)[None, :]
+    def far_positions(self) -> np.ndarray:
+        """Positions of the merged far-wake elements (those of the RK4 stage being evaluated)."""
+        return self.far["x"] if self._xf_stage is None else self._xf_stage
 
     def far_velocity(self, t: float, targets) -> np.ndarray:
         r"""Velocity the merged far wake induces at ``targets`` at time ``t``.
@@ -644,7 +649,7 @@ class VortexMethod(Model):
         if len(self.far["gamma"]) == 0 or len(targets) == 0:
             return np.zeros((len(targets), 2))
         return _biot_savart()(
-            self.far_positions(t), self.far["gamma"], 0.5 * self.far_cell, targets=targets,
+            self.far_positions(), self.far["gamma"], 0.5 * self.far_cell, targets=targets,
             core="gaussian-2", tol=self.fmm_tol, method=self.method,
         )  # fmt: skip
 
@@ -739,19 +744,27 @@ class VortexMethod(Model):
         """
         t0 = time.perf_counter()
         n = len(x)
+        self._far_u = np.zeros((0, 2))
         if self.panels is None:
             u = self.stream_at(t) + self._vortex_velocity(x, g, t=t)
             self.timings["velocity"] += time.perf_counter() - t0
             return u, None
         if n == 0:
             return np.zeros((0, 2)), self._solve(t, x, g)
-        xs = np.concatenate([x, self._xq])
-        gs = np.concatenate([g, np.zeros(len(self._xq))])
+        # the far-wake elements are zero-strength targets of the same sum: they move with
+        # the velocity of everything else, so that every pair acts both ways and the impulse
+        # of the whole vorticity changes only by the force on the body
+        xf = self.far_positions()
+        nq = len(self._xq)
+        xs = np.concatenate([x, self._xq, xf])
+        gs = np.concatenate([g, np.zeros(nq + len(xf))])
         uv = self._vortex_velocity(xs, gs, t=t)
         self.timings["velocity"] += time.perf_counter() - t0
-        wall = self._solve(t, x, g, u_gauss=uv[n:])
+        wall = self._solve(t, x, g, u_gauss=uv[n : n + nq])
         t0 = time.perf_counter()
-        u = self.stream_at(t) + uv[:n] + self.panels.induced_velocity(x, wall, self._sheet_tol)
+        sheet = self.panels.induced_velocity(np.concatenate([x, xf]), wall, self._sheet_tol)
+        u = self.stream_at(t) + uv[:n] + sheet[:n]
+        self._far_u = self.stream_at(t) + uv[n + nq :] + sheet[n:]
         self.timings["velocity"] += time.perf_counter() - t0
         return u, wall
 
@@ -759,6 +772,12 @@ class VortexMethod(Model):
         om = self.omega_at(t)
         # several bodies: the impulse of all the vorticity, bound sheets of every body included
         i = loads.impulse(x, g, self.panels, wall.g, om)
+        if self.far_wake == "merged":
+            # the removed vorticity is the far wake, where it is
+            f = self.far
+            i[0] += math.fsum(f["gamma"] * f["x"][:, 1])
+            i[1] -= math.fsum(f["gamma"] * f["x"][:, 0])
+            return i
         c = self.sc["cut_gamma"]
         if c:
             i[0] += self.sc["cut_ix"] + c * self.u_inf[1] * t
@@ -878,18 +897,39 @@ class VortexMethod(Model):
             pos = np.column_stack([cx / gam, cy / gam])[ok]
         f = self.far
         self.far = {
-            "x0": np.concatenate([f["x0"], pos]),
-            "t0": np.concatenate([f["t0"], np.full(len(pos), float(t))]),
+            "x": np.concatenate([f["x"], pos]),
             "gamma": np.concatenate([f["gamma"], gam[ok]]),
         }
 
     def _rk4(self, t, dt, x, g):
         if len(x) == 0:
             return x
+        xf = self.far["x"]
+        # the far wake rides along the same stages (its velocity comes with each sum)
+        self._xf_stage = xf
+
+        def far_u(ts):
+            # what the last sum gave the far wake (the stream alone if it gave nothing)
+            u = self._far_u
+            return u if len(u) == len(xf) else np.tile(self.stream_at(ts), (len(xf), 1))
+
         k1, _ = self.velocity(t, x, g)
+        f1 = far_u(t)
+        self._xf_stage = xf + 0.5 * dt * f1
         k2, _ = self.velocity(t + 0.5 * dt, x + 0.5 * dt * k1, g)
+        f2 = far_u(t + 0.5 * dt)
+        self._xf_stage = xf + 0.5 * dt * f2
         k3, _ = self.velocity(t + 0.5 * dt, x + 0.5 * dt * k2, g)
+        f3 = far_u(t + 0.5 * dt)
+        self._xf_stage = xf + dt * f3
         k4, _ = self.velocity(t + dt, x + dt * k3, g)
+        f4 = far_u(t + dt)
+        self._xf_stage = None
+        if len(xf):
+            self.far = {
+                "x": np.ascontiguousarray(xf + (dt / 6.0) * (f1 + 2.0 * f2 + 2.0 * f3 + f4)),
+                "gamma": self.far["gamma"],
+            }
         return np.ascontiguousarray(x + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4))
 
     def _wall_vorticity(self, res, tau) -> np.ndarray:
@@ -1244,7 +1284,7 @@ class VortexMethod(Model):
         if w is not None:
             out["wall"] = w
         if len(self.far["gamma"]):
-            out["far_wake"] = {"x": self.far_positions(self._t), "gamma": self.far["gamma"]}
+            out["far_wake"] = {"x": self.far["x"], "gamma": self.far["gamma"]}
         return out
 
     # ---- restart -----------------------------------------------------------------------
@@ -1278,7 +1318,7 @@ class VortexMethod(Model):
         if "model_time" in data:
             self._t = float(np.asarray(data["model_time"])[0])
         if "far_gamma" in data:
-            self.far = {k: np.array(data["far_" + k], copy=True) for k in ("x0", "t0", "gamma")}
+            self.far = {k: np.array(data["far_" + k], copy=True) for k in ("x", "gamma")}
         self._loads = dict(zip(self._load_columns, (float(v) for v in data["loads"]), strict=True))
         if self.multi:
             self.released_bodies = np.array(data["released_bodies"], dtype=np.float64)
