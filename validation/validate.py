@@ -6,6 +6,7 @@ Usage::
     python validation/validate.py meanfield --dry-run   # print the commands only
     python validation/validate.py vm                    # the vortex method (about 2 h)
     python validation/validate.py sph                   # SPH (about 1 h)
+    python validation/validate.py cylinder              # Section 4 (hours: chain it)
 
 Each entry below is one ``sphvortex run`` command line; the script runs it,
 then prints the command, the wall time and the case's figures of merit
@@ -61,7 +62,22 @@ RUNS = {
         "cavity --re 1000 --nx 60 --tf 40 --output-dt 5",
         "moving-cylinder --nr 16",
         "sph-channel-flow --nx 40",
+        "sph-channel-flow --nx 20 --acoustics reflecting",
+        "sph-acoustic-pulse --direction downstream",
+        "sph-acoustic-pulse --direction upstream",
+        "sph-acoustic-pulse --direction downstream --acoustics reflecting",
+        "sph-acoustic-pulse --direction upstream --acoustics reflecting",
         "sph-packing",
+    ],
+    # the cylinder study of Section 4 at Re = 140 (the VM about 40 min of one core; SPH
+    # D/dx = 10, 15, 20 about 0.5, 2 and 8 h: chain the long ones with --restart latest)
+    "cylinder": [
+        "cylinder --method vm --re 140 --resolution 300 --dt 0.05 --threads 1",
+        "cylinder --method vm --re 100 --wake-cut 10 --tf 40 --threads 1",
+        "cylinder --method vm --re 100 --wake-cut 10 --far-wake dropped --tf 40 --threads 1",
+        "cylinder --method sph --re 140 --resolution 10 --threads 1",
+        "cylinder --method sph --re 140 --resolution 15 --threads 1",
+        "cylinder --method sph --re 140 --resolution 20 --threads 2",
     ],
 }
 
