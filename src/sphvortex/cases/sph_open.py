@@ -295,7 +295,7 @@ class AcousticPulse(ChannelFlow):
               low_open=True),
     )  # fmt: skip
     defaults = {"tf": 1.0, "cfl": 1.0, "output_dt": 0.25}
-    smoke_args = ("--nx", "8", "--length", "2.0")
+    smoke_args = ("--nx", "8")
     #: the issue's bound on the reflection coefficient
     tol = 0.05
     width = 0.25
