@@ -850,6 +850,12 @@ class Cylinder(CylinderFlow):
         f["cp"] = (f["p"] - p_inf) / (0.5 * self.U**2)
         return float(attrs["t"]), f, lay
 
+    @staticmethod
+    def streak_particles(cfg, fluid) -> np.ndarray:
+        """Indices of the oldest ``streak_fraction`` of the SPH particles by creation id."""
+        k = max(int(cfg["streak_fraction"] * len(fluid["id"])), 1)
+        return np.argsort(fluid["id"], kind="stable")[:k]
+
     def wake(self, run) -> list[dict]:
         r"""As :meth:`CylinderFlow.wake`; for SPH from the particles at the wall and on the axis.
 
@@ -919,9 +925,8 @@ class Cylinder(CylinderFlow):
         ax.set_title(f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (cell means)")
         ax.set_ylabel("y/D")
         ax = fig.add_subplot(grid[1, 0])
-        ids = f["id"]
-        k = max(int(cfg["streak_fraction"] * len(ids)), 1)
-        old = np.argsort(ids, kind="stable")[:k]
+        old = self.streak_particles(cfg, f)
+        k = len(old)
         ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.6)
         ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
         ax.set_xlim(lay.x0, lay.x1)

@@ -242,8 +242,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
         if cfg["method"] != "sph" or not snaps:
             continue
         t, f, lay = case._sph_fields(run, snaps[-1])
-        k = max(int(cfg["streak_fraction"] * len(f["id"])), 1)
-        old = np.argsort(f["id"], kind="stable")[:k]
+        old = case.streak_particles(cfg, f)
+        k = len(old)
         fig, ax = plt.subplots(figsize=(12, 12 * (lay.y1 - lay.y0) / (lay.x1 - lay.x0) + 0.8))
         ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.5)
         ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))

@@ -241,19 +241,28 @@ class OpenBoundary:
                     f"an opening [{lo:g}, {hi:g}] between the walls",
                 )
 
-    def section_mean(self, fluid):
-        r"""Mean outward-normal velocity, tangential velocity and pressure of the fluid
-        within :math:`r_c` of the plane (None if no particle is there)."""
+    def section_mean(self, fluid, exclude=None) -> dict | None:
+        r"""Section means of the fluid within :math:`r_c` of the plane (None if none is there).
+
+        Keys: ``u`` (the mean velocity), ``un`` and ``ut`` (its components along
+        the fluid's outward normal, towards the buffer, and along the plane),
+        ``p`` and ``rho``. ``exclude`` masks particles out (those just taken over).
+        """
         s = -self.normal_coord(fluid["x"])
         near = (s > 0.0) & (s < self.rc)
+        if exclude is not None:
+            near &= ~exclude
         if not np.any(near):
             return None
         u = fluid["u"][near]
-        p = self.eos.pressure(fluid["rho"][near])
-        # outward normal of the fluid at this boundary: towards the buffer
-        un = self.sign * float(np.mean(u[:, self.axis]))
-        ut = float(np.mean(u[:, 1 - self.axis]))
-        return un, ut, float(np.mean(p))
+        rho = fluid["rho"][near]
+        return {
+            "u": u.mean(axis=0),
+            "un": self.sign * float(np.mean(u[:, self.axis])),
+            "ut": float(np.mean(u[:, 1 - self.axis])),
+            "p": float(np.mean(self.eos.pressure(rho))),
+            "rho": float(np.mean(rho)),
+        }
 
     def normal_coord(self, x) -> np.ndarray:
         r""":math:`s = \sigma(x_a - x_b)`, positive on the buffer's side of the plane."""
@@ -446,14 +455,13 @@ class InflowBuffer(OpenBoundary):
         Reflecting: the mean density (zero gradient). Non-reflecting: the
         pressure that keeps the outgoing invariant (module docstring).
         """
-        s = -self.normal_coord(fluid["x"])
-        near = (s > 0.0) & (s < self.rc)
-        if not np.any(near):
+        mean = self.section_mean(fluid)
+        if mean is None:
             return
         if self.acoustics == "reflecting":
-            self.p["rho"] = np.full(len(self), float(np.mean(fluid["rho"][near])))
+            self.p["rho"] = np.full(len(self), mean["rho"])
             return
-        un, _, p = self.section_mean(fluid)
+        un, p = mean["un"], mean["p"]
         U = self._u_at(t)
         # the inflow speed along the same (outward) normal: negative, it enters
         u_in = self.sign * float(U[self.axis])
@@ -562,21 +570,17 @@ class OutflowBuffer(OpenBoundary):
             self.counts["n_out"] += len(new["m"])
             self.masses["mass_out"] += float(np.sum(new["m"]))
         if self.velocity_mode == "extrapolated" and len(self):
-            s = -self.normal_coord(x)
-            near = (s > 0.0) & (s < self.rc) & ~cross
-            if np.any(near):
+            mean = self.section_mean(fluid, exclude=cross)
+            if mean is not None:
                 if self.acoustics == "non-reflecting":
-                    self._characteristic_state({k: fluid[k][near] for k in ("x", "u", "rho")}, t)
+                    self._characteristic_state(mean, t)
                 else:
-                    um = fluid["u"][near].mean(axis=0)
-                    self.p["u"] = np.array(np.broadcast_to(um, self.p["u"].shape))
+                    self.p["u"] = np.array(np.broadcast_to(mean["u"], self.p["u"].shape))
         return cross
 
-    def _characteristic_state(self, near, t) -> None:
-        # section means of the fluid next to the plane (all of `near` lies within r_c)
-        un = self.sign * float(np.mean(near["u"][:, self.axis]))
-        ut = float(np.mean(near["u"][:, 1 - self.axis]))
-        p = float(np.mean(self.eos.pressure(near["rho"])))
+    def _characteristic_state(self, mean, t) -> None:
+        """Buffer state from the section means ``mean`` (:meth:`section_mean`) at ``t``."""
+        un, ut, p = mean["un"], mean["ut"], mean["p"]
         p_out = self.eos.p0 if self.pressure is None else float(self.pressure)
         z = self.eos.rho0 * self.eos.c0
         j_out = un + (p - p_out) / z

@@ -879,27 +879,29 @@ class WCSPH(Model):
             periodic=d.periodic if per else False, sources=xs, geometry=False,
         )  # fmt: skip
         args = (self._kcode, self.kernel.sigma, self.h, self.rc**2, points, xs)
-        out = {}
-        for name, v in cols.items():
-            out[name] = self._shepard_ratio(args, vs, vs * v, nl, 0.5)
+
+        def kernel_sum(v):
+            out = np.empty(len(points))
+            eq.shepard(*args, v, nl.offsets, nl.indices, d.period, out)
+            return out
+
+        def ratio(num, den):
+            # the bulk value of the kernel sum is 1: below 1/2 the point is not in the fluid
+            ok = den > 0.5
+            with np.errstate(invalid="ignore", divide="ignore"):
+                return np.where(ok, num / np.where(ok, den, 1.0), np.nan)
+
+        den = kernel_sum(vs)
+        out = {name: ratio(kernel_sum(vs * v), den) for name, v in cols.items()}
         fluid = groups.get("fluid", {})
         if "vorticity" in fluid:
             # the curl is a fluid quantity (buffers carry none): normalised over the fluid
             nf = len(fluid["x"])
             vf = np.concatenate([vs[:nf], np.zeros(len(xs) - nf)])
             om = np.concatenate([np.asarray(fluid["vorticity"]), np.zeros(len(xs) - nf)])
-            out["vorticity"] = self._shepard_ratio(args, vf, vf * om, nl, 0.5)
+            out["vorticity"] = ratio(kernel_sum(vf * om), kernel_sum(vf))
         u = np.column_stack([out.pop("u_x"), out.pop("u_y")])
         return {"u": u, **out}
-
-    def _shepard_ratio(self, args, vol, weighted, nl, floor):
-        den = np.empty(nl.offsets.shape[0] - 1)
-        num = np.empty_like(den)
-        eq.shepard(*args, vol, nl.offsets, nl.indices, self.domain.period, den)
-        eq.shepard(*args, weighted, nl.offsets, nl.indices, self.domain.period, num)
-        ok = den > floor
-        with np.errstate(invalid="ignore", divide="ignore"):
-            return np.where(ok, num / np.where(ok, den, 1.0), np.nan)
 
     def snapshot(self):
         s = self.state
