@@ -57,7 +57,19 @@ def _datasets(path: Path) -> dict:
 
 def _same_files(a: Path, b: Path) -> bool:
     da, db = _datasets(a), _datasets(b)
-    return da.keys() == db.keys() and all(np.array_equal(da[k], db[k]) for k in da)
+    # NaN marks unset values (e.g. a buffer's state before its first step)
+    return da.keys() == db.keys() and all(
+        np.array_equal(da[k], db[k], equal_nan=np.asarray(da[k]).dtype.kind == "f") for k in da
+    )
+
+
+def _same_runs(a: Path, b: Path) -> None:
+    assert (a / "diagnostics.csv").read_bytes() == (b / "diagnostics.csv").read_bytes()
+    for kind in ("snapshots", "checkpoints"):
+        names = sorted(p.name for p in (b / kind).glob("*.h5"))
+        assert names and names == sorted(p.name for p in (a / kind).glob("*.h5")), kind
+        for name in names:
+            assert _same_files(a / kind / name, b / kind / name), f"{kind}/{name}"
 
 
 def _last(run: Path, kind: str) -> Path:
@@ -116,6 +128,59 @@ def test_restart_on_another_rank_count_continues_the_serial_run(tmp_path, serial
     assert _same_files(_last(d, "checkpoints"), _last(serial_vm, "checkpoints"))
 
 
+# one case per kind of SPH boundary: periodic; ghost walls and a free surface;
+# ghost walls, inflow and outflow buffers (particles created and removed)
+SMALL_SPH = {
+    "taylor-green": ["taylor-green", "--nx", "24", "--tf", "0.3"],
+    "dam-break": ["dam-break", "--nx", "12", "--tf", "0.4"],
+    "cylinder": ["cylinder", "--method", "sph", "--resolution", "5", "--tf", "1.5",
+                 "--upstream", "2", "--downstream", "3", "--width", "4"],
+}  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def serial_sph(tmp_path_factory) -> dict:
+    base = tmp_path_factory.mktemp("serial_sph")
+    out = {}
+    for name, args in SMALL_SPH.items():
+        out[name] = base / name
+        subprocess.run(
+            [*SPHVORTEX, "run", *args, "--threads", "1", "--no-progress", "-d", str(out[name])],
+            check=True,
+            capture_output=True,
+        )
+    return out
+
+
+@pytest.mark.parametrize("case", list(SMALL_SPH))
+@pytest.mark.parametrize("ranks", [2, 3])
+def test_sph_on_ranks_is_bitwise_serial(tmp_path, serial_sph, case, ranks):
+    d = tmp_path / case
+    r = _mpiexec(ranks, [*SPHVORTEX, "run", *SMALL_SPH[case], "--no-progress", "-d", str(d)])
+    assert r.returncode == 0, r.stderr
+    # every diagnostics row, snapshot and checkpoint, bit for bit
+    _same_runs(d, serial_sph[case])
+    info = json.loads((d / "run.json").read_text())
+    dec = info["decomposition"]
+    assert info["ranks"] == ranks and dec["ranks"] == ranks
+    # the slabs hold every particle once, and the particles moved between them
+    assert sum(dec["owned"]) == info["n_particles"]
+    assert min(dec["owned"]) > 0 and dec["builds"] > 2
+
+
+def test_sph_restart_on_another_rank_count_continues_the_serial_run(tmp_path, serial_sph):
+    d = tmp_path / "cyl"
+    r = _mpiexec(2, [*SPHVORTEX, "run", *SMALL_SPH["cylinder"], "--max-steps", "40",
+                     "--no-progress", "--checkpoint-every", "20", "-d", str(d)])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    r = _mpiexec(3, [*SPHVORTEX, "run", *SMALL_SPH["cylinder"], "--restart", "latest",
+                     "--no-progress", "-d", str(d)])  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    ref = serial_sph["cylinder"]
+    assert (d / "diagnostics.csv").read_bytes() == (ref / "diagnostics.csv").read_bytes()
+    assert _same_files(_last(d, "checkpoints"), _last(ref, "checkpoints"))
+
+
 def test_a_failing_rank_ends_the_job_with_its_message(tmp_path):
     t0 = time.monotonic()
     r = _mpiexec(2, [sys.executable, str(HERE / "fail_one_rank.py")], timeout=120)
@@ -125,8 +190,8 @@ def test_a_failing_rank_ends_the_job_with_its_message(tmp_path):
 
 
 def test_a_scheme_without_ranks_refuses_them(tmp_path):
-    r = _mpiexec(2, [*SPHVORTEX, "run", "taylor-green", "--nx", "16", "--tf", "0.01",
-                     "--no-progress", "-d", str(tmp_path / "tg")])  # fmt: skip
+    r = _mpiexec(2, [*SPHVORTEX, "run", "rankine-patch", "--tf", "0.01",
+                     "--no-progress", "-d", str(tmp_path / "rp")])  # fmt: skip
     assert r.returncode == 2
     assert "mpiexec: scheme" in r.stderr and "runs on one rank only" in r.stderr
 

@@ -47,6 +47,30 @@ def _all(model):
     return {k: np.concatenate([g[k] for g in groups]) for k in ("x", "m", "id")}
 
 
+def _is_serial_order(state) -> bool:
+    okey, ids = state["okey"], state["id"]
+    return bool(np.all((np.diff(okey) > 0) | ((np.diff(okey) == 0) & (np.diff(ids) > 0))))
+
+
+def test_fluid_stays_in_the_order_key_through_transfers():
+    # the invariant the domain decomposition keeps the serial sums with
+    from sphvortex.sph.decomposition import NEW_KEY
+
+    model = _case_model()
+    t = 0.0
+    dt = model.stable_dt(0.0)
+    joined = 0
+    for k in range(1, 121):  # step 0 would reorder at once
+        model.step(t, dt, k)
+        t += dt
+        assert _is_serial_order(model.state), f"step {k}"
+        joined = max(joined, int(np.count_nonzero(model.state["okey"] == NEW_KEY)))
+        if k == 60:
+            model.reorder()
+            assert not np.any(model.state["okey"] == NEW_KEY) and _is_serial_order(model.state)
+    assert joined > 20  # particles did enter from the inflow between reorders
+
+
 def test_mass_bookkeeping_and_creation_ids():
     model = _case_model()
     a0 = _all(model)

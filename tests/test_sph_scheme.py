@@ -206,11 +206,16 @@ def test_reorder_is_a_permutation_by_cell():
     model.reorder()
     after = {k: v[np.argsort(model.state["id"])] for k, v in model.state.items()}
     for k in before:
-        np.testing.assert_array_equal(before[k], after[k])
+        if k != "okey":  # the order key becomes the cell
+            np.testing.assert_array_equal(before[k], after[k])
     n = int(1.0 / model.rc)  # cells per side of the unit box, at least rc wide
     cell = np.minimum((model.state["x"] * n).astype(int), n - 1)
     key = cell[:, 0] * n + cell[:, 1]
     assert n >= 2 and np.all(np.diff(key) >= 0)
+    np.testing.assert_array_equal(model.state["okey"], key)
+    # ties go by id, not by the previous order, so that any rank can sort its rows alike
+    same_cell = np.diff(key) == 0
+    assert same_cell.sum() > 100 and np.all(np.diff(model.state["id"])[same_cell] > 0)
 
 
 def test_stable_dt_takes_the_smallest_constraint():

@@ -145,9 +145,10 @@ class Simulation:
         self.model = model
         self.comm = model.comm
         if self.comm.size > 1 and not model.distributed:
+            why = getattr(model, "single_rank_reason", "")
             raise ConfigError(
                 "mpiexec",
-                f"scheme '{model.name}' runs on one rank only (got {self.comm.size}); "
+                f"scheme '{model.name}' runs on one rank only{why} (got {self.comm.size}); "
                 "allowed: 1 rank (drop mpiexec)",
             )
         self.cfg = cfg
@@ -224,6 +225,8 @@ class Simulation:
             "seed": self.cfg.get("seed"),
             "threads": numba.get_num_threads(),
             "ranks": self.comm.size,
+            # a domain-decomposed scheme's slabs: particles and halo rows per rank
+            "decomposition": getattr(self.model, "decomposition", None),
             "started": self.started,
             "ended": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "wall_time_s": self.wall,
@@ -520,10 +523,11 @@ class Simulation:
 
     def _dump_crash(self) -> None:
         """Keep the bad state for inspection (never as a checkpoint)."""
-        if not self.comm.root:
-            return
         try:
-            write_snapshot(self.outdir / "crash.h5", self.model.snapshot(), self._attrs())
+            # every rank takes part: a decomposed state is gathered on rank 0
+            groups = self.model.snapshot()
+            if self.comm.root:
+                write_snapshot(self.outdir / "crash.h5", groups, self._attrs())
         except Exception as exc:  # the state may be unwritable; the error below matters more
             log.warning("could not write crash.h5: %s", exc)
 

@@ -42,6 +42,24 @@ class SerialComm:
     def allreduce_max(self, value: float) -> float:
         return value
 
+    def allreduce_min(self, value: float) -> float:
+        return value
+
+    def allreduce_sum(self, value):
+        return value
+
+    def allgather(self, obj) -> list:
+        """Every rank's ``obj`` in rank order (here: ``[obj]``)."""
+        return [obj]
+
+    def gather(self, obj) -> list | None:
+        """Every rank's ``obj`` in rank order on rank 0, ``None`` elsewhere."""
+        return [obj]
+
+    def alltoall(self, objs: list) -> list:
+        """``objs[q]`` goes to rank ``q``; returns what each rank sent here, in rank order."""
+        return list(objs)
+
     def bcast(self, obj):
         return obj
 
@@ -96,6 +114,26 @@ class MPIComm:
         from mpi4py import MPI
 
         return self.comm.allreduce(value, op=MPI.MAX)
+
+    def allreduce_min(self, value: float) -> float:
+        from mpi4py import MPI
+
+        return self.comm.allreduce(value, op=MPI.MIN)
+
+    def allreduce_sum(self, value):
+        """Sum over the ranks; for integer counts (float sums would depend on the rank count)."""
+        from mpi4py import MPI
+
+        return self.comm.allreduce(value, op=MPI.SUM)
+
+    def allgather(self, obj) -> list:
+        return self.comm.allgather(obj)
+
+    def gather(self, obj) -> list | None:
+        return self.comm.gather(obj, root=0)
+
+    def alltoall(self, objs: list) -> list:
+        return self.comm.alltoall(objs)
 
     def bcast(self, obj):
         return self.comm.bcast(obj, root=0)

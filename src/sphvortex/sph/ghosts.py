@@ -513,7 +513,15 @@ class GhostLayer:
     # ---- checks --------------------------------------------------------
     def penetration(self, x, t) -> tuple[int, float]:
         """Number of points ``x`` inside a solid at time ``t``, and the deepest depth."""
-        count = 0
+        inside, deepest = self._inside(x, t)
+        return int(inside.sum()), deepest
+
+    def penetration_mask(self, x, t) -> np.ndarray:
+        """How many solids each point ``x`` is inside at time ``t``."""
+        return self._inside(x, t)[0]
+
+    def _inside(self, x, t) -> tuple[np.ndarray, float]:
+        inside = np.zeros(len(x), dtype=np.int64)
         deepest = 0.0
         for b, w in enumerate(self.walls):
             xb = x
@@ -523,7 +531,7 @@ class GhostLayer:
                 c0 = self.centre0[b]
                 xb = c0 + (x - c0 - X) @ _rot(th)
             d, _, _ = w.fluid_distance(xb)
-            count += int(np.count_nonzero(d < 0.0))
+            inside += d < 0.0
             if d.size:
                 deepest = max(deepest, float(-d.min()))
-        return count, deepest
+        return inside, deepest

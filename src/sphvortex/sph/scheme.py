@@ -36,9 +36,11 @@ from ..config import Param
 from ..core.kernels import get_kernel, kernels
 from ..core.model import Model
 from ..core.neighbours import NeighbourList
+from ..core.parallel import SERIAL
 from ..errors import ConfigError, SimulationError
 from ..registry import Registry
 from . import equations as eq
+from .decomposition import NEW_KEY, SlabDecomposition, serial_order
 from .eos import QuadraticEOS, sound_speed
 from .ghosts import GhostLayer, Wall
 from .open_boundaries import InflowBuffer, OpenBoundary, OutflowBuffer
@@ -241,7 +243,17 @@ class WCSPH(Model):
 
     Notes
     -----
-    State arrays: ``x``, ``u``, ``rho`` (evolved), ``m``, ``id``.
+    State arrays: ``x``, ``u``, ``rho`` (evolved), ``m``, ``id``, and
+    ``okey``, the order key: the arrays are always sorted by ``(okey, id)``
+    (``okey`` is the particle's cell at the last :meth:`reorder`, its initial
+    position before the first, and :data:`~sphvortex.sph.decomposition.NEW_KEY`
+    for particles created since), which is what lets a distributed run keep
+    the serial summation order (:mod:`sphvortex.sph.decomposition`).
+
+    Under ``mpiexec -n P`` (:attr:`comm` with ``P > 1``) the particles are
+    decomposed into slabs; :attr:`state` then holds this rank's particles
+    and its halo, and every result is bitwise the one-rank result. Walls and
+    open boundaries run on one rank only (:attr:`distributed`).
     """
 
     name = "wcsph"
@@ -376,7 +388,10 @@ class WCSPH(Model):
             "rho": np.array(rho),
             "m": np.array(m),
             "id": np.array(fluid.id),
+            "okey": np.arange(len(fluid), dtype=np.int64),
         }
+        self._comm = SERIAL
+        self._decomp: SlabDecomposition | None = None
         self._nl = _VerletList(self.rc, P["skin"] * self.rc, domain)
         walls = list(walls or ())
         self.ghosts: GhostLayer | None = None
@@ -427,6 +442,64 @@ class WCSPH(Model):
         # loops' own code (Kernel.w goes through a numba call that takes the
         # shape function as an argument, see core.kernels.SHAPES)
         self._w_dx = float(eq.kernel_value(self._kcode, self.kernel.sigma, self.h, dim, self.dx))
+
+    # ---- ranks ---------------------------------------------------------
+    @property
+    def distributed(self) -> bool:
+        """Whether this set-up runs on several ranks (every SPH set-up does)."""
+        return True
+
+    @property
+    def comm(self):
+        """The ranks sharing the particles; setting several ranks decomposes the state."""
+        return self._comm
+
+    @comm.setter
+    def comm(self, comm) -> None:
+        self._comm = comm
+        self._decomp = None
+        if comm.size > 1 and self.distributed:
+            skin = self.params["skin"] * self.rc
+            # a ghost's values come from the fluid around its node, up to 2 r_c past
+            # the ghost, which is up to r_c from a fluid particle: 4 r_c in all
+            reach = (4.0 if self.ghosts is not None else 1.0) * self.rc
+            self._decomp = SlabDecomposition(comm, self.domain, reach + skin, skin)
+            self._distribute(self.state)
+
+    def _distribute(self, whole: dict) -> None:
+        """Keep this rank's slab and halo of ``whole`` (the same state on every rank)."""
+        self.state = self._decomp.split(whole)
+        self._after_new_rows()
+
+    def _after_new_rows(self) -> None:
+        # the pair lists and per-particle buffers key on shapes: start afresh
+        n = self.state["x"].shape[0]
+        self._cache = None
+        self._grad = np.zeros((n, self.dim))
+        self._ok = np.ones(n, dtype=np.bool_)
+
+    def _whole(self, arrays: dict | None = None) -> dict | None:
+        """All particles in the serial order: on rank 0 of a distributed run, ``None`` elsewhere."""
+        arrays = self.state if arrays is None else arrays
+        if self._decomp is None:
+            return arrays
+        return self._decomp.gather(arrays)
+
+    def _max_over_particles(self, values: np.ndarray) -> float:
+        if self._decomp is None:
+            return float(values.max())
+        return self._decomp.owned_max(values)
+
+    @property
+    def decomposition(self) -> dict | None:
+        """Slabs of a run on several ranks (:meth:`SlabDecomposition.info`), else ``None``."""
+        return None if self._decomp is None else self._decomp.info()
+
+    @property
+    def n_particles(self) -> int:
+        if self._decomp is not None:
+            return self._decomp.n_global
+        return int(self.state["x"].shape[0])
 
     def _pair_factors(self, nnz: int, n: int) -> np.ndarray:
         """Buffer for the gradient pass's per-pair kernel factors, or empty (recompute them).
@@ -513,6 +586,9 @@ class WCSPH(Model):
             return c[4]
         if self.ghosts is not None or self._open:
             return self._rhs_walls(t, state)
+        if self._decomp is not None:
+            # stage states hold the integrator's values in the halo rows: take the owners'
+            self._decomp.sync((x, u, rho))
         offsets, indices = self._nl.get(x)
         _, pr = self._pressure_terms(rho)
         n, dim = x.shape
@@ -531,6 +607,9 @@ class WCSPH(Model):
                 self.params.get("renorm_min", 0.0), self._grad, self._ok, facs,
                 self._w_dx, self.params.get("shift_r", 0.0), self.params.get("shift_n", 1), shift,
             )  # fmt: skip
+            if self._decomp is not None:
+                # the momentum pass reads the sources' gradients too
+                self._decomp.sync((self._grad,))
         drho = np.empty(n)
         du = np.empty_like(x)
         ddelta = np.empty(n) if self._delta != 0.0 else _NO_FACS
@@ -546,6 +625,8 @@ class WCSPH(Model):
     def _rhs_walls(self, t, state):
         """:meth:`rhs` with the ghosts of the walls among the sources."""
         x, u, rho, m = state["x"], state["u"], state["rho"], state["m"]
+        if self._decomp is not None:
+            self._decomp.sync((x, u, rho))
         src = self._wall_sources(t, x, u, rho, m)
         offsets, indices = src["offsets"], src["indices"]
         n, dim = x.shape
@@ -564,6 +645,8 @@ class WCSPH(Model):
                 indices, per, self.params.get("renorm_min", 0.0), self._grad, self._ok, facs,
                 self._w_dx, self.params.get("shift_r", 0.0), self.params.get("shift_n", 1), shift,
             )  # fmt: skip
+            if self._decomp is not None:
+                self._decomp.sync((self._grad,))
         grads = np.concatenate([self._grad, src["grad_extra"]])
         drho = np.empty(n)
         du = np.empty_like(x)
@@ -581,6 +664,8 @@ class WCSPH(Model):
     def _divergence(self, x, u, rho, m, t=0.0) -> np.ndarray:
         r"""Continuity rate (3-3) alone, :math:`-\sum_j (u_j - u_i)\cdot\nabla_i W_{ij} m_j`."""
         n, dim = x.shape
+        if self._decomp is not None:
+            self._decomp.sync((x, u, rho))
         if self.ghosts is not None or self._open:
             src = self._wall_sources(t, x, u, rho, m)
             xs, us, rhos, ms = src["x"], src["u"], src["rho"], src["m"]
@@ -631,7 +716,7 @@ class WCSPH(Model):
 
     def stable_dt(self, t):
         a = self.rhs(t, self.state)["u"]
-        amax = float(np.sqrt(np.max(np.sum(a * a, axis=1))))
+        amax = math.sqrt(self._max_over_particles(np.sum(a * a, axis=1)))
         P = self.params
         return stable_timestep(self.h, self.eos.c0, P["nu"], amax, P["dt_visc"], P["dt_force"])
 
@@ -648,14 +733,26 @@ class WCSPH(Model):
         # the order, hence the rounding, does not depend on the skin
         width = self.rc
         key = np.zeros(x.shape[0], dtype=np.int64)
+        dc = self._decomp
         for a in range(self.dim):
-            lo = d.lower[a] if d.periodic[a] else x[:, a].min()
-            hi = d.upper[a] if d.periodic[a] else x[:, a].max()
+            if d.periodic[a]:
+                lo, hi = d.lower[a], d.upper[a]
+            elif dc is None:
+                lo, hi = x[:, a].min(), x[:, a].max()
+            else:
+                lo = -dc.owned_max(-x[:, a])
+                hi = dc.owned_max(x[:, a])
             n = max(1, int((hi - lo) / width))
             c = np.clip(((x[:, a] - lo) * (n / max(hi - lo, 1e-300))).astype(np.int64), 0, n - 1)
             key = key * n + c
-        order = np.argsort(key, kind="stable")
-        self.state = {k: v[order] for k, v in self.state.items()}
+        # ties by id, not by the previous order: a rank can sort its rows alike
+        state = {**self.state, "okey": key}
+        if dc is None:
+            order = serial_order(key, state["id"])
+            self.state = {k: v[order] for k, v in state.items()}
+        else:
+            self.state = dc.rebuild(state, rebalance=True)
+            self._after_new_rows()
         self._cache = None
 
     def _advance(self, t, dt, step):
@@ -670,13 +767,21 @@ class WCSPH(Model):
             self.reorder()
         self._advance(t, dt, step)
         self.state["x"] = self.domain.wrap(self.state["x"])
+        dc = self._decomp
+        if dc is not None:
+            s = self.state
+            if dc.needs_rebuild(s["x"]):
+                self.state = dc.rebuild(s)
+                self._after_new_rows()
+            else:
+                dc.sync((s["x"], s["u"], s["rho"]))
         if self._open:
             self._transfer(t, t + dt)
         self._t = t + dt
         self._cache = None
 
     def _n_total(self) -> int:
-        return self.state["x"].shape[0] + sum(len(b) for b in self._open)
+        return self.n_particles + sum(len(b) for b in self._open)
 
     def _transfer(self, t0, t1) -> None:
         """Move particles between fluid and buffers at the end of a step (never in a stage).
@@ -688,6 +793,9 @@ class WCSPH(Model):
         """
         for b in self._open:
             b.advance(t0, t1)
+        if self._decomp is not None:
+            self._transfer_ranks(t1)
+            return
         s = self.state
         before = [sum(b.counts.values()) for b in self._open]
         for b in self._open:
@@ -699,7 +807,10 @@ class WCSPH(Model):
             if isinstance(b, InflowBuffer):
                 new = b.transfer(t1, s, self.ids)
                 if len(new["m"]):
-                    s = {k: np.concatenate([v, new[k]]) for k, v in s.items()}
+                    # new particles go last, by id: the arrays stay sorted by (okey, id)
+                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
+                    by_id = np.argsort(new["id"], kind="stable")
+                    s = {k: np.concatenate([v, new[k][by_id]]) for k, v in s.items()}
         self.state = s
         if before != [sum(b.counts.values()) for b in self._open]:
             # the pair lists key on array shapes and displacements; after a
@@ -708,9 +819,63 @@ class WCSPH(Model):
             if self.ghosts is not None:
                 self.ghosts._nl = None
 
+    def _transfer_ranks(self, t1) -> None:
+        """:meth:`_transfer` on several ranks: the buffers are the same on every rank.
+
+        Each buffer sees the fluid near its plane gathered from all ranks in
+        the serial order, so it takes and creates the same particles as on
+        one rank; the taken ones leave their owners, the new ones join the
+        rank of their slab.
+        """
+        dc = self._decomp
+        own = {k: v[dc.owned] for k, v in self.state.items()}
+        changed = False
+
+        def near(b):
+            # the plane's crossings and section means look within r_c of it
+            sel = b.normal_coord(own["x"]) > -2.0 * self.rc
+            return dc.allgather_owned({k: v[sel] for k, v in own.items()})
+
+        for b in self._open:
+            if isinstance(b, OutflowBuffer):
+                fluid = near(b)
+                taken = b.transfer(t1, fluid)
+                if np.any(taken):
+                    gone = np.isin(own["id"], fluid["id"][taken])
+                    own = {k: v[~gone] for k, v in own.items()}
+                    changed = True
+        for b in self._open:
+            if isinstance(b, InflowBuffer):
+                new = b.transfer(t1, near(b), self.ids)
+                if len(new["m"]):
+                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
+                    by_id = np.argsort(new["id"], kind="stable")
+                    mine = by_id[dc.owner(new["x"][by_id]) == self.comm.rank]
+                    own = {k: np.concatenate([v, new[k][mine]]) for k, v in own.items()}
+                    changed = True
+        if changed:
+            self.state = dc.rebuild_owned(own)
+            self._after_new_rows()
+            self._wl.nl = None
+            if self.ghosts is not None:
+                self.ghosts._nl = None
+
     # ---- observation ---------------------------------------------------
     def diagnostics(self, t):
-        s = self.state
+        if self._decomp is not None:
+            # sums over the particles in the serial order, on rank 0: bitwise the serial ones
+            whole = self._whole({k: self.state[k] for k in ("m", "u", "rho", "okey", "id")})
+            out = self.comm.bcast(None if whole is None else self._bulk_diagnostics(whole))
+        else:
+            out = self._bulk_diagnostics(self.state)
+        if self.ghosts is not None:
+            out.update(self.loads(t))
+        if self._open:
+            out.update(self.open_diagnostics())
+        return out
+
+    def _bulk_diagnostics(self, s: dict) -> dict[str, float]:
+        """Mass, volume, momentum, energies and extrema of the particles ``s``."""
         m, u, rho = s["m"], s["u"], s["rho"]
         p = self.eos.pressure(rho)
         speed2 = np.sum(u * u, axis=1)
@@ -732,10 +897,6 @@ class WCSPH(Model):
                 "p_max": float(p.max()),
             }
         )
-        if self.ghosts is not None:
-            out.update(self.loads(t))
-        if self._open:
-            out.update(self.open_diagnostics())
         return out
 
     def open_diagnostics(self) -> dict[str, float]:
@@ -752,7 +913,7 @@ class WCSPH(Model):
         ``mass_in`` / ``mass_out``, the cumulative mass that entered and left
         the fluid through all the openings.
         """
-        out = {"n_fluid": int(self.state["x"].shape[0])}
+        out = {"n_fluid": int(self.n_particles)}
         created = removed = 0
         m_in = m_out = 0.0
         n_outside = 0
@@ -762,7 +923,11 @@ class WCSPH(Model):
             removed += b.counts.get("n_removed", 0)
             m_in += b.masses.get("mass_in", 0.0)
             m_out += b.masses.get("mass_out", 0.0)
-            n_outside += int(np.count_nonzero(b.normal_coord(self.state["x"]) > 0.0))
+            outside = b.normal_coord(self.state["x"]) > 0.0
+            if self._decomp is None:
+                n_outside += int(np.count_nonzero(outside))
+            else:
+                n_outside += self._decomp.owned_count(outside)
         out["n_created"] = created
         out["n_removed"] = removed
         out["n_lost"] = self._n_total0 + created - removed - self._n_total()
@@ -796,7 +961,19 @@ class WCSPH(Model):
             s["m"], src["x"], src["u_visc"], src["m"], src["pr"], src["n_real"], g.wall, g.centre,
             src["offsets"], src["indices"], src["facs"], self.domain.period, self._visc, per,
         )  # fmt: skip
-        tot = per.sum(axis=0)
+        n_in = g.penetration(s["x"], t)[0]
+        mls_fraction = g.last_mls_fraction
+        if self._decomp is not None:
+            dc = self._decomp
+            # per-particle loads summed on rank 0 in the serial order: the serial sum
+            whole = dc.gather({"per": per, "okey": s["okey"], "id": s["id"]})
+            tot = self.comm.bcast(None if whole is None else whole["per"].sum(axis=0))
+            n_in = dc.owned_count(g.penetration_mask(s["x"], t))
+            mine = dc.owner(g.x) == self.comm.rank
+            mls_fraction = self.comm.allreduce_sum(int(np.count_nonzero(src["ghost"]["mls"][mine])))
+            mls_fraction = mls_fraction / len(g)
+        else:
+            tot = per.sum(axis=0)
         out = {}
         for b, w in enumerate(g.walls):
             if not w.loads:
@@ -819,8 +996,8 @@ class WCSPH(Model):
                 out[pre + "cl_pressure"] = float(fp[1]) / q
                 out[pre + "cl_friction"] = float(fv[1]) / q
         out["n_ghosts"] = len(g)
-        out["ghost_mls_fraction"] = g.last_mls_fraction
-        out["n_in_walls"] = g.penetration(s["x"], t)[0]
+        out["ghost_mls_fraction"] = float(mls_fraction)
+        out["n_in_walls"] = int(n_in)
         return out
 
     def vorticity(self) -> np.ndarray:
@@ -904,6 +1081,26 @@ class WCSPH(Model):
         return {"u": u, **out}
 
     def snapshot(self):
+        if self._decomp is not None:
+            s = {**self.state}
+            if self.dim == 2:
+                s["vorticity"] = self.vorticity()
+            ghosts = self._ghost_snapshot() if self.ghosts is not None else None
+            s = self._whole(s)
+            if s is None:
+                return {}
+            fluid = {
+                "x": s["x"], "u": s["u"], "rho": s["rho"], "p": self.eos.pressure(s["rho"]),
+                "m": s["m"], "V": s["m"] / s["rho"], "id": s["id"],
+            }  # fmt: skip
+            if self.dim == 2:
+                fluid["vorticity"] = s["vorticity"]
+            out = {"fluid": fluid}
+            if self.ghosts is not None:
+                out["ghosts"] = ghosts
+            for b in self._open:
+                out[b.name] = b.snapshot()
+            return out
         s = self.state
         out = {
             "fluid": {
@@ -919,23 +1116,42 @@ class WCSPH(Model):
         if self.dim == 2:
             out["fluid"]["vorticity"] = self.vorticity()
         if self.ghosts is not None:
-            self.rhs(self._t, s)
-            g = self._cache[6]["ghost"]
-            out["ghosts"] = {
-                "x": g["x"],
-                "u": g["u"],
-                "u_visc": g["u_visc"],
-                "rho": g["rho"],
-                "p": g["p"],
-                "node": self.ghosts.node,
-                "wall": self.ghosts.wall,
-            }
+            out["ghosts"] = self._ghost_snapshot()
         for b in self._open:
             out[b.name] = b.snapshot()
         return out
 
+    def _ghost_snapshot(self) -> dict | None:
+        """The ghosts' arrays of a snapshot; on several ranks each node from its slab's rank."""
+        self.rhs(self._t, self.state)
+        g = self._cache[6]["ghost"]
+        gl = self.ghosts
+        out = {
+            "x": g["x"], "u": g["u"], "u_visc": g["u_visc"], "rho": g["rho"], "p": g["p"],
+            "node": gl.node, "wall": gl.wall,
+        }  # fmt: skip
+        dc = self._decomp
+        if dc is None:
+            return out
+        # a node's values are exact on the rank whose slab holds the ghost
+        mine = dc.owner(g["x"]) == self.comm.rank
+        parts = self.comm.gather(
+            {"index": np.flatnonzero(mine), **{k: v[mine] for k, v in out.items()}}
+        )
+        if parts is None:
+            return None
+        whole = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        order = np.argsort(whole.pop("index"), kind="stable")
+        return {k: v[order] for k, v in whole.items()}
+
     def checkpoint_state(self):
-        out = super().checkpoint_state()
+        if self._decomp is not None:
+            whole = self._whole()
+            if whole is None:
+                return {}
+            out = {k: np.array(v, copy=True) for k, v in whole.items()}
+        else:
+            out = super().checkpoint_state()
         out["next_id"] = np.array([self.ids.next_id], dtype=np.int64)
         out["model_time"] = np.array([self._t])
         for b in self._open:
@@ -956,6 +1172,11 @@ class WCSPH(Model):
         if n0 is not None:
             self._n_total0 = int(np.asarray(n0).ravel()[0])
         super().restore_state(data)
+        if "okey" not in self.state:
+            # a checkpoint of an older version: its array order is the order key
+            self.state["okey"] = np.arange(self.state["x"].shape[0], dtype=np.int64)
+        if self._decomp is not None:
+            self._distribute(self.state)
         if self._open:
             self._wl.nl = None
             if self.ghosts is not None:
@@ -965,21 +1186,46 @@ class WCSPH(Model):
         self._cache = None
 
     def check_finite(self):
-        bad = super().check_finite()
-        if bad is not None:
-            return bad
-        rho = self.state["rho"]
+        if self._decomp is None:
+            return self._check_state()
+        # every rank must stop at the same step with the same message
+        try:
+            found = (self._check_state(self._decomp.owned), None)
+        except SimulationError as exc:
+            found = (None, str(exc))
+        results = self.comm.allgather(found)
+        for _, err in results:
+            if err is not None:
+                raise SimulationError(err)
+        return next((bad for bad, _ in results if bad is not None), None)
+
+    def _check_state(self, rows=None):
+        """:meth:`check_finite` over the particles ``rows`` selects (all by default)."""
+        if rows is not None:
+            for k, v in self.state.items():
+                if v.dtype.kind == "f" and not np.all(np.isfinite(v[rows])):
+                    return k
+            if not np.any(rows):
+                return None
+            rho = self.state["rho"][rows]
+            ids = self.state["id"][rows]
+            x = self.state["x"][rows]
+        else:
+            bad = super().check_finite()
+            if bad is not None:
+                return bad
+            rho, ids, x = self.state["rho"], self.state["id"], self.state["x"]
         dev = np.abs(rho / self.eos.rho0 - 1.0)
         k = int(np.argmax(dev))
         if not dev[k] <= self.params["rho_tol"]:
             raise SimulationError(
                 f"density left the weakly compressible range: rho/rho0 = "
-                f"{rho[k] / self.eos.rho0:.4g} at particle id {int(self.state['id'][k])} "
+                f"{rho[k] / self.eos.rho0:.4g} at particle id {int(ids[k])} "
                 f"(allowed 1 ± {self.params['rho_tol']:g}, rho_tol); "
                 f"raise c0 or reduce the time step"
             )
         if self.ghosts is not None:
-            n_in, deepest = self.ghosts.penetration(self.state["x"], self._t)
+            n_in, deepest = self.ghosts.penetration(x, self._t)
             if deepest > 0.5 * self.ghosts.thickness:
                 raise SimulationError(
                     f"{n_in} fluid particles entered a solid wall, the deepest "
@@ -1030,7 +1276,10 @@ class Delta(WCSPH):
     def diagnostics(self, t):
         out = super().diagnostics(t)
         self.rhs(t, self.state)
-        out["n_unrenormalized"] = int(np.count_nonzero(~self._ok))
+        if self._decomp is None:
+            out["n_unrenormalized"] = int(np.count_nonzero(~self._ok))
+        else:
+            out["n_unrenormalized"] = self._decomp.owned_count(~self._ok)
         return out
 
 
@@ -1100,7 +1349,7 @@ class DeltaPlus(Delta):
                 self.params["shift_r"], self.params["shift_n"], x, xs, vs, offsets,
                 indices, self.domain.period, s,
             )  # fmt: skip
-        umax = float(np.sqrt(np.max(np.sum(u * u, axis=1))))
+        umax = math.sqrt(self._max_over_particles(np.sum(u * u, axis=1)))
         dr = (-2.0 * umax * dt * self.rc) * s
         mag = np.sqrt(np.sum(dr * dr, axis=1))
         cap = self.params["shift_max"] * self.h
@@ -1112,7 +1361,7 @@ class DeltaPlus(Delta):
         start = self.state
         self.rhs(t, start)  # the shifting sum comes with the first stage
         dr = self.shift(start, dt)
-        self.last_shift = float(np.sqrt(np.max(np.sum(dr * dr, axis=1))))
+        self.last_shift = math.sqrt(self._max_over_particles(np.sum(dr * dr, axis=1)))
         super()._advance(t, dt, step)
         self.state["x"] = self.state["x"] + dr
 
