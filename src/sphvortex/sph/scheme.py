@@ -96,12 +96,25 @@ class Domain:
         return x
 
 
+def _only_rows(offsets, indices, keep):
+    """The CSR list with the rows of the targets ``keep`` leaves out emptied."""
+    counts = np.diff(offsets)
+    counts[~keep] = 0
+    out = np.zeros(len(offsets), dtype=offsets.dtype)
+    np.cumsum(counts, out=out[1:])
+    return out, indices[np.repeat(keep, np.diff(offsets))]
+
+
 class _VerletList:
     """Cell-list candidates within ``rc + skin``, reused while no particle moved ``skin/2``.
 
     Rows are sorted by source index, so the pair sums run over the true
     neighbours in a fixed order whichever (super)list is used: reusing a
     list changes the speed, never the result.
+
+    ``keep`` (a boolean mask over the targets, or ``None``) empties the rows
+    of the other targets: on several ranks the halo rows need no sums of
+    their own. Changing it takes :meth:`invalidate`.
     """
 
     def __init__(self, rc: float, skin: float, domain: Domain):
@@ -110,16 +123,23 @@ class _VerletList:
         self.domain = domain
         self.nl: NeighbourList | None = None
         self.x0: np.ndarray | None = None
+        self.keep: np.ndarray | None = None
+        self.rows = None
         self.builds = 0
+
+    def invalidate(self) -> None:
+        """Rebuild at the next :meth:`get` (the rows now hold other particles or ``keep``)."""
+        self.x0 = None
 
     def get(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
         if (
             self.nl is not None
+            and self.x0 is not None
             and self.x0.shape == x.shape
             and eq.max_displacement2(x, self.x0, d.period) <= (0.5 * self.skin) ** 2
         ):
-            return self.nl.offsets, self.nl.indices
+            return self.rows
         xw = d.wrap(x)
         per = any(d.periodic)
         if self.nl is None:
@@ -135,7 +155,10 @@ class _VerletList:
         eq.sort_rows(self.nl.offsets, self.nl.indices)
         self.x0 = np.array(x, copy=True)
         self.builds += 1
-        return self.nl.offsets, self.nl.indices
+        self.rows = (self.nl.offsets, self.nl.indices)
+        if self.keep is not None:
+            self.rows = _only_rows(*self.rows, self.keep)
+        return self.rows
 
 
 class _WallPairList:
@@ -152,16 +175,23 @@ class _WallPairList:
         self.domain = domain
         self.nl: NeighbourList | None = None
         self.xs0: np.ndarray | None = None
+        self.keep: np.ndarray | None = None
+        self.rows = None
         self.builds = 0
+
+    def invalidate(self) -> None:
+        """Rebuild at the next :meth:`get` (see :meth:`_VerletList.invalidate`)."""
+        self.xs0 = None
 
     def get(self, x: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
         if (
             self.nl is not None
+            and self.xs0 is not None
             and self.xs0.shape == xs.shape
             and eq.max_displacement2(xs, self.xs0, d.period) <= (0.5 * self.skin) ** 2
         ):
-            return self.nl.offsets, self.nl.indices
+            return self.rows
         per = any(d.periodic)
         if self.nl is None:
             self.nl = NeighbourList(
@@ -177,7 +207,10 @@ class _WallPairList:
         eq.sort_rows(self.nl.offsets, self.nl.indices)
         self.xs0 = np.array(xs, copy=True)
         self.builds += 1
-        return self.nl.offsets, self.nl.indices
+        self.rows = (self.nl.offsets, self.nl.indices)
+        if self.keep is not None:
+            self.rows = _only_rows(*self.rows, self.keep)
+        return self.rows
 
 
 def stable_timestep(h, c0, nu, amax, visc_coeff=0.125, force_coeff=0.25) -> float:
@@ -475,6 +508,10 @@ class WCSPH(Model):
         # the pair lists and per-particle buffers key on shapes: start afresh
         n = self.state["x"].shape[0]
         self._cache = None
+        for lst in (self._nl, getattr(self, "_wl", None)):
+            if lst is not None:
+                lst.keep = None if self._decomp is None else self._decomp.owned
+                lst.invalidate()
         self._grad = np.zeros((n, self.dim))
         self._ok = np.ones(n, dtype=np.bool_)
 
