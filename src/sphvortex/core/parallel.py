@@ -60,6 +60,13 @@ class SerialComm:
         """``objs[q]`` goes to rank ``q``; returns what each rank sent here, in rank order."""
         return list(objs)
 
+    def alltoall_rows(self, blocks: list, recv_rows) -> list:
+        """:meth:`alltoall` of float64 ``(rows, width)`` blocks of one width, without pickling.
+
+        ``recv_rows[q]`` is the number of rows rank ``q`` sends here.
+        """
+        return list(blocks)
+
     def bcast(self, obj):
         return obj
 
@@ -134,6 +141,22 @@ class MPIComm:
 
     def alltoall(self, objs: list) -> list:
         return self.comm.alltoall(objs)
+
+    def alltoall_rows(self, blocks: list, recv_rows) -> list:
+        from mpi4py import MPI
+
+        width = blocks[0].shape[1]
+        send = np.ascontiguousarray(np.concatenate(blocks), dtype=np.float64)
+        scount = np.array([b.shape[0] * width for b in blocks], dtype=np.int64)
+        rcount = np.asarray(recv_rows, dtype=np.int64) * width
+        sdispl = np.concatenate([[0], np.cumsum(scount)[:-1]])
+        rdispl = np.concatenate([[0], np.cumsum(rcount)[:-1]])
+        recv = np.empty(int(rcount.sum()))
+        self.comm.Alltoallv(
+            [send, (scount, sdispl), MPI.DOUBLE], [recv, (rcount, rdispl), MPI.DOUBLE]
+        )
+        self.bytes_received += recv.nbytes
+        return [recv[a : a + c].reshape(-1, width) for a, c in zip(rdispl, rcount, strict=True)]
 
     def bcast(self, obj):
         return self.comm.bcast(obj, root=0)

@@ -187,14 +187,17 @@ class SlabDecomposition:
     # ---- exchange ------------------------------------------------------
     def sync(self, arrays) -> None:
         """Overwrite the halo rows of each array (in place) with their owners' values."""
-        P, me = self.comm.size, self.comm.rank
-        out = [tuple(a[self.send[q]] for a in arrays) if q != me else () for q in range(P)]
-        got = self.comm.alltoall(out)
-        for q in range(P):
-            if q == me:
+        cols = [a.reshape(len(a), -1) for a in arrays]
+        blocks = [np.concatenate([c[s] for c in cols], axis=1) for s in self.send]
+        got = self.comm.alltoall_rows(blocks, [len(r) for r in self.recv])
+        for q, block in enumerate(got):
+            if not len(block):
                 continue
-            for a, v in zip(arrays, got[q], strict=True):
-                a[self.recv[q]] = v
+            j = 0
+            for a, c in zip(arrays, cols, strict=True):
+                w = c.shape[1]
+                a[self.recv[q]] = block[:, j : j + w].reshape((len(block), *a.shape[1:]))
+                j += w
 
     def gather(self, arrays: dict) -> dict | None:
         """The owned rows of every rank on rank 0, in the serial order (``None`` elsewhere).

@@ -96,13 +96,16 @@ class Domain:
         return x
 
 
-def _only_rows(offsets, indices, keep):
-    """The CSR list with the rows of the targets ``keep`` leaves out emptied."""
-    counts = np.diff(offsets)
-    counts[~keep] = 0
-    out = np.zeros(len(offsets), dtype=offsets.dtype)
+def _rows_of(offsets, keep):
+    """CSR offsets over all targets from the offsets of the targets ``keep`` selects.
+
+    The other targets get empty rows; the indices are unchanged.
+    """
+    counts = np.zeros(len(keep), dtype=offsets.dtype)
+    counts[keep] = np.diff(offsets)
+    out = np.zeros(len(keep) + 1, dtype=offsets.dtype)
     np.cumsum(counts, out=out[1:])
-    return out, indices[np.repeat(keep, np.diff(offsets))]
+    return out
 
 
 class _VerletList:
@@ -112,9 +115,10 @@ class _VerletList:
     neighbours in a fixed order whichever (super)list is used: reusing a
     list changes the speed, never the result.
 
-    ``keep`` (a boolean mask over the targets, or ``None``) empties the rows
-    of the other targets: on several ranks the halo rows need no sums of
-    their own. Changing it takes :meth:`invalidate`.
+    ``keep`` (a boolean mask over the targets, or ``None``) restricts the
+    search to those targets and leaves the rows of the others empty: on
+    several ranks the halo rows need no sums of their own. Changing it
+    takes :meth:`invalidate`.
     """
 
     def __init__(self, rc: float, skin: float, domain: Domain):
@@ -130,6 +134,7 @@ class _VerletList:
     def invalidate(self) -> None:
         """Rebuild at the next :meth:`get` (the rows now hold other particles or ``keep``)."""
         self.x0 = None
+        self.nl = None
 
     def get(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
@@ -142,22 +147,25 @@ class _VerletList:
             return self.rows
         xw = d.wrap(x)
         per = any(d.periodic)
+        keep = self.keep
+        # the targets among the sources: the self pair stays, as in the serial list
+        tg, src = (xw, None) if keep is None else (np.ascontiguousarray(xw[keep]), xw)
         if self.nl is None:
             self.nl = NeighbourList(
-                xw,
+                tg,
                 self.rc + self.skin,
                 box=(d.lower, d.upper) if per else None,
                 periodic=d.periodic if per else False,
+                sources=src,
                 geometry=False,
             )
         else:
-            self.nl.update(xw)
+            self.nl.update(tg, sources=src)
         eq.sort_rows(self.nl.offsets, self.nl.indices)
         self.x0 = np.array(x, copy=True)
         self.builds += 1
-        self.rows = (self.nl.offsets, self.nl.indices)
-        if self.keep is not None:
-            self.rows = _only_rows(*self.rows, self.keep)
+        off = self.nl.offsets if keep is None else _rows_of(self.nl.offsets, keep)
+        self.rows = (off, self.nl.indices)
         return self.rows
 
 
@@ -182,6 +190,7 @@ class _WallPairList:
     def invalidate(self) -> None:
         """Rebuild at the next :meth:`get` (see :meth:`_VerletList.invalidate`)."""
         self.xs0 = None
+        self.nl = None
 
     def get(self, x: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
@@ -193,9 +202,11 @@ class _WallPairList:
         ):
             return self.rows
         per = any(d.periodic)
+        keep = self.keep
+        tg = d.wrap(x) if keep is None else np.ascontiguousarray(d.wrap(x)[keep])
         if self.nl is None:
             self.nl = NeighbourList(
-                d.wrap(x),
+                tg,
                 self.rc + self.skin,
                 box=(d.lower, d.upper) if per else None,
                 periodic=d.periodic if per else False,
@@ -203,13 +214,12 @@ class _WallPairList:
                 geometry=False,
             )
         else:
-            self.nl.update(d.wrap(x), sources=d.wrap(xs))
+            self.nl.update(tg, sources=d.wrap(xs))
         eq.sort_rows(self.nl.offsets, self.nl.indices)
         self.xs0 = np.array(xs, copy=True)
         self.builds += 1
-        self.rows = (self.nl.offsets, self.nl.indices)
-        if self.keep is not None:
-            self.rows = _only_rows(*self.rows, self.keep)
+        off = self.nl.offsets if keep is None else _rows_of(self.nl.offsets, keep)
+        self.rows = (off, self.nl.indices)
         return self.rows
 
 
