@@ -317,3 +317,17 @@ def test_shepard_sum_and_neighbour_count_on_a_square_lattice():
     eq.shepard(0, k.sigma, h, k.radius(h) ** 2, lat.x, lat.x, vol, nl.offsets, nl.indices,
                BOX.period, out)  # fmt: skip
     np.testing.assert_allclose(out, 1.000006, atol=1e-6)
+
+
+def test_diagnostics_do_not_depend_on_the_particle_order():
+    # the sums are exactly rounded: what lets a decomposed run report the serial figures
+    model = _model()
+    model.step(0.0, 0.5 * model.stable_dt(0.0), 1)
+    before = model.diagnostics(0.0)
+    perm = np.random.default_rng(3).permutation(model.n_particles)
+    model.state = {k: v[perm] for k, v in model.state.items()}
+    model._cache = None
+    after = model.diagnostics(0.0)
+    for k in ("mass", "volume", "momentum_x", "momentum_y", "kinetic_energy", "energy"):
+        assert after[k] == before[k], k
+    assert before["kinetic_energy"] > 0.0 and before["mass"] > 0.0

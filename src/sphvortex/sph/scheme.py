@@ -33,6 +33,7 @@ import math
 import numpy as np
 
 from ..config import Param
+from ..core.exact_sum import exact_sums
 from ..core.kernels import get_kernel, kernels
 from ..core.model import Model
 from ..core.neighbours import NeighbourList
@@ -909,39 +910,55 @@ class WCSPH(Model):
 
     # ---- observation ---------------------------------------------------
     def diagnostics(self, t):
-        if self._decomp is not None:
-            # sums over the particles in the serial order, on rank 0: bitwise the serial ones
-            whole = self._whole({k: self.state[k] for k in ("m", "u", "rho", "okey", "id")})
-            out = self.comm.bcast(None if whole is None else self._bulk_diagnostics(whole))
-        else:
-            out = self._bulk_diagnostics(self.state)
+        out = self._bulk_diagnostics()
         if self.ghosts is not None:
             out.update(self.loads(t))
         if self._open:
             out.update(self.open_diagnostics())
         return out
 
-    def _bulk_diagnostics(self, s: dict) -> dict[str, float]:
-        """Mass, volume, momentum, energies and extrema of the particles ``s``."""
-        m, u, rho = s["m"], s["u"], s["rho"]
+    def _rows(self):
+        """This rank's particles among the state's rows (all of them on one rank)."""
+        return slice(None) if self._decomp is None else self._decomp.owned
+
+    def _sums(self, terms) -> list[float]:
+        """Exactly rounded sums over all particles of per-particle ``terms``, any rank count."""
+        return exact_sums(terms, None if self._decomp is None else self.comm)
+
+    def _extremum(self, values: np.ndarray, largest: bool = True) -> float:
+        """Largest (or smallest) of per-particle ``values`` given for this rank's rows only."""
+        v = values if largest else -values
+        here = float(v.max()) if len(v) else -np.inf
+        best = here if self._decomp is None else self.comm.allreduce_max(here)
+        return best if largest else -best
+
+    def _bulk_diagnostics(self) -> dict[str, float]:
+        r"""Mass, volume, momentum, energies and extrema of the fluid.
+
+        Sums are exactly rounded (:mod:`sphvortex.core.exact_sum`), so they do
+        not depend on the order of the particles nor on the rank count.
+        """
+        s, rows = self.state, self._rows()
+        m, u, rho = s["m"][rows], s["u"][rows], s["rho"][rows]
         p = self.eos.pressure(rho)
         speed2 = np.sum(u * u, axis=1)
-        ke = 0.5 * float(np.sum(m * speed2))
-        ie = float(np.sum(m * self.eos.internal_energy(rho)))
-        out = {"mass": float(np.sum(m)), "volume": float(np.sum(m / rho))}
-        mom = m @ u
+        momentum = [m * u[:, a] for a in range(self.dim)]
+        ie_terms = m * self.eos.internal_energy(rho)
+        mass, volume, *mom, ke2, ie = self._sums([m, m / rho, *momentum, m * speed2, ie_terms])
+        ke = 0.5 * ke2
+        out = {"mass": mass, "volume": volume}
         for a, axis in enumerate("xyz"[: self.dim]):
-            out[f"momentum_{axis}"] = float(mom[a])
+            out[f"momentum_{axis}"] = mom[a]
         out.update(
             {
                 "kinetic_energy": ke,
                 "internal_energy": ie,
                 "energy": ke + ie,
-                "max_u": float(np.sqrt(speed2.max())),
-                "rho_min": float(rho.min()),
-                "rho_max": float(rho.max()),
-                "p_min": float(p.min()),
-                "p_max": float(p.max()),
+                "max_u": math.sqrt(self._extremum(speed2)),
+                "rho_min": self._extremum(rho, largest=False),
+                "rho_max": self._extremum(rho),
+                "p_min": self._extremum(p, largest=False),
+                "p_max": self._extremum(p),
             }
         )
         return out
@@ -1010,17 +1027,16 @@ class WCSPH(Model):
         )  # fmt: skip
         n_in = g.penetration(s["x"], t)[0]
         mls_fraction = g.last_mls_fraction
+        # exactly rounded sums over the particles: the same on any rank count
+        mine = per[self._rows()]
+        cols = mine.reshape(len(mine), per.shape[1] * per.shape[2]).T
+        tot = np.array(self._sums(cols)).reshape(per.shape[1:])
         if self._decomp is not None:
             dc = self._decomp
-            # per-particle loads summed on rank 0 in the serial order: the serial sum
-            whole = dc.gather({"per": per, "okey": s["okey"], "id": s["id"]})
-            tot = self.comm.bcast(None if whole is None else whole["per"].sum(axis=0))
             n_in = dc.owned_count(g.penetration_mask(s["x"], t))
-            mine = dc.owner(g.x) == self.comm.rank
-            mls_fraction = self.comm.allreduce_sum(int(np.count_nonzero(src["ghost"]["mls"][mine])))
-            mls_fraction = mls_fraction / len(g)
-        else:
-            tot = per.sum(axis=0)
+            own_nodes = dc.owner(g.x) == self.comm.rank
+            n_mls = int(np.count_nonzero(src["ghost"]["mls"][own_nodes]))
+            mls_fraction = self.comm.allreduce_sum(n_mls) / len(g)
         out = {}
         for b, w in enumerate(g.walls):
             if not w.loads:
