@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -48,3 +49,29 @@ def test_launcher_detection_needs_several_ranks():
     assert launched_by_mpi({"SLURM_STEP_NUM_TASKS": "1", "PMIX_RANK": "0"}) is False
     assert ranks_on_this_node({"MPI_LOCALNRANKS": "2"}) == 2
     assert ranks_on_this_node({"SLURM_STEP_TASKS_PER_NODE": "4(x2)"}) == 4
+
+
+def test_slab_halo_budget_rebuilds_early_and_stops_past_the_skin():
+    from sphvortex.errors import SimulationError
+    from sphvortex.sph import Domain
+    from sphvortex.sph.decomposition import SlabDecomposition
+
+    rng = np.random.default_rng(4)
+    n = 200
+    state = {
+        "x": rng.random((n, 2)),
+        "okey": np.arange(n, dtype=np.int64),
+        "id": rng.permutation(n).astype(np.int64),
+    }
+    dc = SlabDecomposition(SERIAL, Domain([0, 0], [1, 1], periodic=True), width=0.1, skin=0.02)
+    local = dc.split(state)
+    assert dc.n_global == n and dc.owned.all()
+    # local rows in the order key, whatever order they came in
+    assert np.array_equal(local["okey"], np.arange(n))
+    x = local["x"]
+    # moved 0.001 this step: 0.001 + 1.5 * 0.001 < skin / 2, keep the halo
+    assert not dc.needs_rebuild(x + 0.001 / np.sqrt(2), x)
+    # 0.005 + 1.5 * 0.005 > 0.01: the next step could pass skin / 2
+    assert dc.needs_rebuild(x + 0.005 / np.sqrt(2), x)
+    with pytest.raises(SimulationError, match="more than the Verlet skin"):
+        dc.needs_rebuild(x + 0.03, x + 0.03)

@@ -21,17 +21,23 @@ particles in the serial order.
 
 Why the halo is wide enough
 ---------------------------
-The halo width is :math:`w = r_c + s` with :math:`s` the Verlet skin, and the
-halos are rebuilt (with migration of particles to the rank of their slab)
-as soon as any particle moved :math:`s/2` since the last build. Between
-builds two particles at distance :math:`< r_c` were within :math:`r_c + s`
-at the build, so every neighbour of an owned particle is a local row.
+The halo width is :math:`w = r + 2s`, with :math:`r` the reach of a particle's
+sums (the kernel support; more with ghost walls) and :math:`s` the Verlet
+skin, so the halo holds every neighbour of an owned particle while no
+particle moved more than :math:`s` since the halo was built: two particles
+within :math:`r` now were within :math:`r + 2s` then. The halos are rebuilt
+(with migration of particles to the rank of their slab) at the end of the
+step after which some particle could pass :math:`s/2` during the next one,
+which is when the pair lists (skin :math:`s`) would rebuild anyway; a
+particle that moved more than :math:`s` (half the margin in one step) stops
+the run.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..errors import SimulationError
 from . import equations as eq
 
 __all__ = ["NEW_KEY", "SlabDecomposition", "serial_order"]
@@ -55,9 +61,9 @@ class SlabDecomposition:
     domain : Domain
         The scheme's domain (periodic axes wrap the slabs and the halos).
     width : float
-        Halo width, the kernel support plus the Verlet skin.
+        Halo width, the reach of the sums plus twice the Verlet skin.
     skin : float
-        Displacement budget: halos are rebuilt when a particle moved ``skin/2``.
+        The Verlet skin ``s`` of the pair lists (see the module docstring).
     """
 
     def __init__(self, comm, domain, width: float, skin: float, axis: int = 0):
@@ -178,11 +184,35 @@ class SlabDecomposition:
             "cuts": [float(c) for c in self.cuts],
         }
 
-    def needs_rebuild(self, x: np.ndarray) -> bool:
-        """Whether some particle on some rank moved ``skin/2`` since the last build."""
-        mine = x[self.owned]
-        d2 = eq.max_displacement2(mine, self.x_built, self.domain.period) if len(mine) else 0.0
-        return bool(self.comm.allreduce_max(float(d2)) > (0.5 * self.skin) ** 2)
+    def needs_rebuild(self, x: np.ndarray, x_step: np.ndarray) -> bool:
+        """Whether to rebuild after a step from positions ``x_step`` to ``x`` (same rows).
+
+        True when some particle, moving on as in this step, could pass
+        ``skin/2`` from its position at the last build during the next step.
+
+        Raises
+        ------
+        SimulationError
+            A particle moved farther than ``skin`` since the build: the halo
+            no longer holds all the neighbours.
+        """
+        mine, before = x[self.owned], x_step[self.owned]
+        per = self.domain.period
+        here = (0.0, 0.0)
+        if len(mine):
+            here = (
+                eq.max_displacement2(mine, self.x_built, per),
+                eq.max_displacement2(mine, before, per),
+            )
+        every = self.comm.allgather(here)
+        moved = max(h[0] for h in every) ** 0.5
+        step = max(h[1] for h in every) ** 0.5
+        if moved > self.skin:
+            raise SimulationError(
+                f"a particle moved {moved:.3g} since the halo exchange was set up, more than the "
+                f"Verlet skin {self.skin:.3g}: reduce the time step"
+            )
+        return moved + 1.5 * step > 0.5 * self.skin
 
     # ---- exchange ------------------------------------------------------
     def sync(self, arrays) -> None:

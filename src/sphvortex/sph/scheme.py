@@ -135,7 +135,6 @@ class _VerletList:
     def invalidate(self) -> None:
         """Rebuild at the next :meth:`get` (the rows now hold other particles or ``keep``)."""
         self.x0 = None
-        self.nl = None
 
     def get(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
@@ -191,7 +190,6 @@ class _WallPairList:
     def invalidate(self) -> None:
         """Rebuild at the next :meth:`get` (see :meth:`_VerletList.invalidate`)."""
         self.xs0 = None
-        self.nl = None
 
     def get(self, x: np.ndarray, xs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = self.domain
@@ -507,7 +505,7 @@ class WCSPH(Model):
             # a ghost's values come from the fluid around its node, up to 2 r_c past
             # the ghost, which is up to r_c from a fluid particle: 4 r_c in all
             reach = (4.0 if self.ghosts is not None else 1.0) * self.rc
-            self._decomp = SlabDecomposition(comm, self.domain, reach + skin, skin)
+            self._decomp = SlabDecomposition(comm, self.domain, reach + 2.0 * skin, skin)
             self._distribute(self.state)
 
     def _distribute(self, whole: dict) -> None:
@@ -813,12 +811,13 @@ class WCSPH(Model):
         every = self.params["reorder_every"]
         if every and step % every == 0:
             self.reorder()
+        x_start = self.state["x"]
         self._advance(t, dt, step)
         self.state["x"] = self.domain.wrap(self.state["x"])
         dc = self._decomp
         if dc is not None:
             s = self.state
-            if dc.needs_rebuild(s["x"]):
+            if dc.needs_rebuild(s["x"], x_start):
                 self.state = dc.rebuild(s)
                 self._after_new_rows()
             else:
