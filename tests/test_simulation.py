@@ -12,6 +12,7 @@ import pytest
 
 import sphvortex as sv
 from sphvortex.cli import main
+from sphvortex.io.hdf5 import read_checkpoint
 from sphvortex.io.rundir import RunDir
 
 
@@ -82,7 +83,16 @@ def test_restart_is_bitwise(tmp_path, integrator):
     xa = a.read(a.snapshots()[-1])[1]["particles"]["x"]
     xb = b.read(b.snapshots()[-1])[1]["particles"]["x"]
     assert np.array_equal(xa, xb)
-    assert json.loads((half / "run.json").read_text())["restarts"][0]["from_step"] == n // 2
+    info = json.loads((half / "run.json").read_text())
+    assert info["restarts"][0]["from_step"] == n // 2
+    # the run's CPU and wall totals include the first invocation's, up to its checkpoint
+    ck = read_checkpoint(half / "checkpoints" / f"ckpt_{n // 2:09d}.h5")[0]
+    first = json.loads(ck["sim_state"])
+    assert info["cpu_time_total_s"] == pytest.approx(
+        first["cpu_total"] + info["cpu_time_s"], abs=1e-3
+    )
+    assert info["cpu_time_total_s"] > info["cpu_time_s"] > 0.0
+    assert info["wall_time_total_s"] > info["wall_time_s"] > 0.0
 
 
 def test_restart_is_bitwise_off_schedule(tmp_path):

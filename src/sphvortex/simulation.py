@@ -172,6 +172,9 @@ class Simulation:
         self._last_snapshot_step: int | None = None
         self._wall0 = time.perf_counter()
         self._cpu0 = time.process_time()
+        # CPU and wall seconds of the earlier invocations up to the checkpoint restarted from
+        self._cpu_prior = 0.0
+        self._wall_prior = 0.0
         self._t_start = 0.0
         self._step_start = 0
         self.started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
@@ -231,6 +234,9 @@ class Simulation:
             "ended": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
             "wall_time_s": self.wall,
             "cpu_time_s": time.process_time() - self._cpu0,
+            # over every invocation of the run (restarts included), rank 0's process
+            "cpu_time_total_s": self._cpu_prior + time.process_time() - self._cpu0,
+            "wall_time_total_s": self._wall_prior + self.wall,
             "steps": self.step,
             "t": self.t,
             "n_particles": int(self.model.n_particles),
@@ -280,6 +286,8 @@ class Simulation:
             "checkpoint": self.checkpoint_schedule.state(),
             "callbacks": [s.state() for s, _ in self.callbacks],
             "vtk": {g: [(t, str(p)) for t, p in e] for g, e in self.vtk_entries.items()},
+            "cpu_total": self._cpu_prior + time.process_time() - self._cpu0,
+            "wall_total": self._wall_prior + self.wall,
         }
 
     def write_checkpoint(self) -> Path:
@@ -310,6 +318,8 @@ class Simulation:
         for (s, _), s_state in zip(self.callbacks, st.get("callbacks", []), strict=False):
             s.restore(s_state)
         self.vtk_entries = {g: [(t, Path(p)) for t, p in e] for g, e in st["vtk"].items()}
+        self._cpu_prior = float(st.get("cpu_total", 0.0))
+        self._wall_prior = float(st.get("wall_total", 0.0))
         self.restarts.append({"from_step": self.step, "t": self.t, "checkpoint": str(path)})
         self._restored = True
 

@@ -105,8 +105,9 @@ def _row(run, case, cfg, figs) -> dict:
         "steps": int(d["step"][-1]) if len(d.get("step", ())) else 0,
         "t": float(d["t"][-1]) if len(d.get("t", ())) else 0.0,
         # run.json gets its times when a run ends: none for a run still going
-        "cpu": info.get("cpu_time_s") if info.get("ended") else None,
-        "restarted": bool(info.get("restarts")),
+        "cpu": info.get("cpu_time_total_s", info.get("cpu_time_s")) if info.get("ended") else None,
+        # runs from before the total was kept report their last invocation only
+        "restarted": bool(info.get("restarts")) and "cpu_time_total_s" not in info,
         "figs": figs,
     }
 
