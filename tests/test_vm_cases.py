@@ -124,6 +124,11 @@ def test_cylinder_references():
     ref = Cylinder.references(140.0)
     assert ref["st"] == pytest.approx(0.1802, abs=1e-4)  # Williamson, strouhal_fits.csv
     assert ref["cd_mean"] == pytest.approx(1.334, abs=1e-3)
+    # no reference outside the data, rather than the nearest tabulated value
+    far = Cylinder.references(1000.0)
+    assert all(math.isnan(v) for v in far.values())
+    assert math.isnan(Cylinder.references(60.0)["cd_mean"])
+    assert Cylinder.references(60.0)["st"] == pytest.approx(0.1358, abs=1e-4)
     ic = ImpulsiveCylinder.small_time_cd(1000.0, 0.1)
     assert ic == pytest.approx(4.0 * math.sqrt(2.0 * math.pi / 100.0), rel=1e-15)
 
@@ -216,3 +221,13 @@ def test_stokes_step_every_k_steps_keeps_the_loads(tmp_path):
         assert np.mean(b[col][sb]) == pytest.approx(np.mean(a[col][sa]), rel=0.02), col
         jumps = np.abs(np.diff(b[col][sb])) / np.abs(b[col][sb][1:])
         assert np.max(jumps) <= 0.12, col
+
+
+def test_a_figure_without_reference_is_reported_not_checked():
+    from sphvortex.cases.base import Figure
+
+    f = Figure("strouhal", 0.24, math.nan, 0.05, True)
+    assert not f.checked and not f.passed
+    d = f.as_dict()
+    assert d["checked"] is False and d["value"] == 0.24
+    assert Figure("strouhal", 0.18, 0.1802, 0.05, True).checked

@@ -201,6 +201,9 @@ def _post(case, outdir: Path, plots_only: bool = False) -> int:
     if not plots_only:
         summary = summarize(case, outdir)
         for f in summary["figures"]:
+            if not f.get("checked", True):
+                print(f"  [----] {f['name']} = {f['value']:.6g} (no reference at these parameters)")
+                continue
             mark = "PASS" if f["passed"] else "FAIL"
             tol = f"{f['tolerance']:.3g}{' rel' if f['relative'] else ''}"
             print(

@@ -577,14 +577,23 @@ def summarize(case, outdir: str | Path) -> dict:
         "reached_tf": reached,
         "figures": [f.as_dict() for f in figures],
         # Figures of a run stopped before tf (by --max-steps or an interrupt) are
-        # provisional: they are reported but never count as a pass.
-        "passed": reached and all(f.passed for f in figures),
+        # provisional: they are reported but never count as a pass. Figures without
+        # a reference (none at these parameters) are reported, not checked.
+        "passed": reached and all(f.passed for f in figures if f.checked),
     }
+    notes = []
     if not reached:
-        summary["note"] = (
+        notes.append(
             f"run stopped at t={run.info.get('t')} before "
             f"tf={run.info.get('config', {}).get('tf')}: figures are provisional"
         )
+    unchecked = [f.name for f in figures if not f.checked]
+    if unchecked:
+        notes.append(f"no reference at these parameters for {', '.join(unchecked)}: not checked")
+        if len(unchecked) == len(figures):
+            summary["passed"] = False
+    if notes:
+        summary["note"] = "; ".join(notes)
     write_json(run.path / "summary.json", summary)
     return summary
 

@@ -39,12 +39,18 @@ class Figure:
         return err / abs(self.reference) if self.relative and self.reference != 0 else err
 
     @property
+    def checked(self) -> bool:
+        """Whether there is a reference to check against (NaN: none at these parameters)."""
+        return math.isfinite(self.reference)
+
+    @property
     def passed(self) -> bool:
-        return bool(math.isfinite(self.value) and self.error <= self.tolerance)
+        return bool(self.checked and math.isfinite(self.value) and self.error <= self.tolerance)
 
     def as_dict(self) -> dict:
         d = asdict(self)
         d["error"] = self.error
+        d["checked"] = self.checked
         d["passed"] = self.passed
         return d
 

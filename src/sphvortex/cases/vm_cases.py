@@ -857,16 +857,25 @@ class Cylinder(CylinderFlow):
 
     @staticmethod
     def references(re: float) -> dict[str, float]:
+        """St, mean Cd and Cl amplitude at ``re`` where the package data cover it, else NaN.
+
+        St: Williamson's fit (``strouhal_fits.csv``, tabulated for 50 <= Re <= 200);
+        mean Cd and Cl amplitude: 2D simulations (Liu et al. 1998) interpolated
+        between Re = 100 and 200. Outside those ranges there is no reference
+        (NaN), rather than the nearest tabulated one: at Re = 1000 the package
+        holds no 2D values, and experiments there are three-dimensional.
+        """
         from .. import data
 
         c = data.columns("strouhal_fits.csv")
-        st = float(np.interp(re, c["Re"], c["St_Williamson"]))
-        w = min(max((re - 100.0) / 100.0, 0.0), 1.0)
-        return {
-            "st": st,
-            "cd_mean": 1.35 + w * (1.31 - 1.35),
-            "cl_amplitude": 0.339 + w * (0.69 - 0.339),
-        }
+        lo, hi = float(np.min(c["Re"])), float(np.max(c["Re"]))
+        st = float(np.interp(re, c["Re"], c["St_Williamson"])) if lo <= re <= hi else math.nan
+        if 100.0 <= re <= 200.0:
+            w = (re - 100.0) / 100.0
+            cd, cl = 1.35 + w * (1.31 - 1.35), 0.339 + w * (0.69 - 0.339)
+        else:
+            cd = cl = math.nan
+        return {"st": st, "cd_mean": cd, "cl_amplitude": cl}
 
     def force_references(self, cfg, t_end: float) -> list:
         ref = self.references(float(cfg["re"]))

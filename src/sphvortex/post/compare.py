@@ -157,9 +157,12 @@ def compare(run_dirs, out_dir) -> list[Path]:
         colour, label = _STYLE.get(cfg["method"], ("k", cfg["method"]))
         for ax, key in zip(axes, ("cd", "cl"), strict=True):
             ax.plot(d["t"][1:], d[key][1:], color=colour, lw=0.9, label=label)
-    axes[0].axhline(refs["cd_mean"], color="m", ls=":", label="mean Cd, 2D simulations")
-    for s in (1, -1):
-        axes[1].axhline(s * refs["cl_amplitude"], color="m", ls=":")
+    # no reference lines where the package has no 2D data (e.g. Re = 1000)
+    if math.isfinite(refs["cd_mean"]):
+        axes[0].axhline(refs["cd_mean"], color="m", ls=":", label="mean Cd, 2D simulations")
+    if math.isfinite(refs["cl_amplitude"]):
+        for s in (1, -1):
+            axes[1].axhline(s * refs["cl_amplitude"], color="m", ls=":")
     axes[0].set_ylabel("Cd")
     axes[1].set_ylabel("Cl")
     axes[1].set_xlabel("t [D/U]")
