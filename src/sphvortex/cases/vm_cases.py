@@ -881,11 +881,14 @@ class Cylinder(CylinderFlow):
         ref = self.references(float(cfg["re"]))
         tt = np.array([0.0, t_end])
         a = ref["cl_amplitude"]
-        return [
-            ("mean Cd, 2D simulations", tt, np.full(2, ref["cd_mean"]), None, "m:"),
-            ("± Cl amplitude, 2D simulations", tt, None, np.full(2, a), "m:"),
-            ("_nolegend_", tt, None, np.full(2, -a), "m:"),
-        ]
+        out = []
+        # only where the package has 2D data at this Re
+        if math.isfinite(ref["cd_mean"]):
+            out.append(("mean Cd, 2D simulations", tt, np.full(2, ref["cd_mean"]), None, "m:"))
+        if math.isfinite(a):
+            out.append(("± Cl amplitude, 2D simulations", tt, None, np.full(2, a), "m:"))
+            out.append(("_nolegend_", tt, None, np.full(2, -a), "m:"))
+        return out
 
     # ---- SPH post-processing ----------------------------------------------------------
     def _sph_fields(self, run, path):
