@@ -75,3 +75,19 @@ def test_slab_halo_budget_rebuilds_early_and_stops_past_the_skin():
     assert dc.needs_rebuild(x + 0.005 / np.sqrt(2), x)
     with pytest.raises(SimulationError, match="more than the Verlet skin"):
         dc.needs_rebuild(x + 0.03, x + 0.03)
+
+
+def test_sph_on_ranks_needs_a_verlet_skin():
+    import sphvortex as sv
+    from sphvortex.config import resolve
+    from sphvortex.errors import ConfigError
+
+    case = sv.cases["taylor-green"]()
+    model = case.build(resolve(case, {}, {"nx": 16}))
+    model.params["skin"] = 0.0
+
+    class TwoRanks:  # the check comes before any exchange
+        size, rank, root = 2, 0, True
+
+    with pytest.raises(ConfigError, match="skin"):
+        model.comm = TwoRanks()

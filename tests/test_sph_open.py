@@ -71,6 +71,41 @@ def test_fluid_stays_in_the_order_key_through_transfers():
     assert joined > 20  # particles did enter from the inflow between reorders
 
 
+def test_two_inflows_keep_the_order_key():
+    # layers of two inflows at different speeds cross on different steps, so their
+    # creation ids interleave: the created particles must still come last by id
+    H, U, dx = 1.0, 1.0, 1.0 / 8
+    L = 1.0
+    lat = box_lattice([0.0, 0.0], [L, H], dx)
+    u0 = np.zeros_like(lat.x)
+    u0[:, 0] = U
+    fluid = Particles(lat.x, lat.volume, u=u0, p=np.zeros(len(lat.x)))
+    pad = 6.0 * dx
+    walls = [
+        Wall(Rectangle([-pad - 2 * H, -H], [L + pad + 2 * H, 0.0]), slip="free-slip",
+             name="bottom", loads=False),
+        Wall(Rectangle([-pad - 2 * H, H], [L + pad + 2 * H, 2.0 * H]), slip="free-slip",
+             name="top", loads=False),
+    ]  # fmt: skip
+    bounds = [
+        InflowBuffer(0.0, (0.0, 0.5 * H), (U, 0.0), name="fast"),
+        InflowBuffer(0.0, (0.5 * H, H), (0.55 * U, 0.0), name="slow"),
+        OutflowBuffer(L, (0.0, H), name="outflow", velocity="extrapolated"),
+    ]
+    model = schemes["delta"](
+        fluid, Domain([-pad - H, -H], [L + pad + H, 2.0 * H]), "rk4", walls=walls,
+        ghost_lattice=("square", dx, (0.0, 0.0)), open_boundaries=bounds,
+        c0=10.0, rho0=1.0, nu=0.01,
+    )  # fmt: skip
+    t, dt = 0.0, model.stable_dt(0.0)
+    for k in range(1, 80):
+        model.step(t, dt, k)
+        t += dt
+        assert _is_serial_order(model.state), f"step {k}"
+    d = model.diagnostics(t)
+    assert d["fast_n_in"] > d["slow_n_in"] > 0
+
+
 def test_mass_bookkeeping_and_creation_ids():
     model = _case_model()
     a0 = _all(model)

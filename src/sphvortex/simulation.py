@@ -235,8 +235,8 @@ class Simulation:
             "wall_time_s": self.wall,
             "cpu_time_s": time.process_time() - self._cpu0,
             # over every invocation of the run (restarts included), rank 0's process
-            "cpu_time_total_s": self._cpu_prior + time.process_time() - self._cpu0,
-            "wall_time_total_s": self._wall_prior + self.wall,
+            "cpu_time_total_s": self._total(self._cpu_prior, time.process_time() - self._cpu0),
+            "wall_time_total_s": self._total(self._wall_prior, self.wall),
             "steps": self.step,
             "t": self.t,
             "n_particles": int(self.model.n_particles),
@@ -276,6 +276,11 @@ class Simulation:
         self.n_output += 1
         return path
 
+    @staticmethod
+    def _total(prior, here):
+        """``prior + here``, or None when an earlier invocation's share is unknown."""
+        return None if prior is None else prior + here
+
     def _sim_state(self) -> dict:
         return {
             "t": self.t,
@@ -286,8 +291,8 @@ class Simulation:
             "checkpoint": self.checkpoint_schedule.state(),
             "callbacks": [s.state() for s, _ in self.callbacks],
             "vtk": {g: [(t, str(p)) for t, p in e] for g, e in self.vtk_entries.items()},
-            "cpu_total": self._cpu_prior + time.process_time() - self._cpu0,
-            "wall_total": self._wall_prior + self.wall,
+            "cpu_total": self._total(self._cpu_prior, time.process_time() - self._cpu0),
+            "wall_total": self._total(self._wall_prior, self.wall),
         }
 
     def write_checkpoint(self) -> Path:
@@ -318,8 +323,9 @@ class Simulation:
         for (s, _), s_state in zip(self.callbacks, st.get("callbacks", []), strict=False):
             s.restore(s_state)
         self.vtk_entries = {g: [(t, Path(p)) for t, p in e] for g, e in st["vtk"].items()}
-        self._cpu_prior = float(st.get("cpu_total", 0.0))
-        self._wall_prior = float(st.get("wall_total", 0.0))
+        # a checkpoint of an older version has no totals: run.json then has none either
+        self._cpu_prior = st.get("cpu_total")
+        self._wall_prior = st.get("wall_total")
         self.restarts.append({"from_step": self.step, "t": self.t, "checkpoint": str(path)})
         self._restored = True
 

@@ -74,7 +74,10 @@ def total(parts) -> float:
     for acc, _ in parts:
         for k in range(_LIMBS - 1, -1, -1):
             n += int(acc[k]) << (32 * k)
-    return float(n / (1 << _OFFSET))
+    try:
+        return float(n / (1 << _OFFSET))
+    except OverflowError:  # beyond the doubles: what IEEE addition would give
+        return math.copysign(math.inf, n)
 
 
 def exact_sum(values, comm=None) -> float:
@@ -86,7 +89,7 @@ def exact_sum(values, comm=None) -> float:
 
 
 def exact_sums(columns, comm=None) -> list[float]:
-    """:func:`exact_sum` of each column of a 2D array (or each array of a list), one exchange."""
+    """:func:`exact_sum` of each row of a 2D array (or each array of a list), one exchange."""
     parts = [limbs(c) for c in columns]
     if comm is None or comm.size == 1:
         return [total([p]) for p in parts]

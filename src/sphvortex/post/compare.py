@@ -105,11 +105,19 @@ def _row(run, case, cfg, figs) -> dict:
         "steps": int(d["step"][-1]) if len(d.get("step", ())) else 0,
         "t": float(d["t"][-1]) if len(d.get("t", ())) else 0.0,
         # run.json gets its times when a run ends: none for a run still going
-        "cpu": info.get("cpu_time_total_s", info.get("cpu_time_s")) if info.get("ended") else None,
+        "cpu": _cpu_of(info),
         # runs from before the total was kept report their last invocation only
-        "restarted": bool(info.get("restarts")) and "cpu_time_total_s" not in info,
+        "restarted": bool(info.get("restarts")) and info.get("cpu_time_total_s") is None,
         "figs": figs,
     }
+
+
+def _cpu_of(info: dict) -> float | None:
+    """CPU seconds of the whole run (of its last invocation for older runs); None if running."""
+    if not info.get("ended"):
+        return None
+    total = info.get("cpu_time_total_s")
+    return total if total is not None else info.get("cpu_time_s")
 
 
 def _fmt(x, spec=".4g"):

@@ -15,9 +15,9 @@ source index. The serial arrays are kept sorted by the *order key*
 initial position), and each rank keeps its local rows sorted by the same key.
 The local arrays are then subsequences of the serial array, so a target sums
 the same neighbours in the same order as on one rank, and every per-particle
-value is bitwise the serial one. Reductions (time step, diagnostics) are
-maxima, integer counts, or sums evaluated on rank 0 over the gathered
-particles in the serial order.
+value is bitwise the serial one. Reductions (time step, diagnostics, loads)
+are maxima, integer counts, or exactly rounded sums
+(:mod:`sphvortex.core.exact_sum`), which do not depend on the order either.
 
 Why the halo is wide enough
 ---------------------------
@@ -181,7 +181,8 @@ class SlabDecomposition:
             "builds": self.builds,
             "owned": [int(r[0]) for r in self.rows],
             "halo": [int(r[1]) for r in self.rows],
-            "cuts": [float(c) for c in self.cuts],
+            # open ends as None: strict JSON has no infinity
+            "cuts": [float(c) if np.isfinite(c) else None for c in self.cuts],
         }
 
     def needs_rebuild(self, x: np.ndarray, x_step: np.ndarray) -> bool:
@@ -217,7 +218,7 @@ class SlabDecomposition:
     # ---- exchange ------------------------------------------------------
     def sync(self, arrays) -> None:
         """Overwrite the halo rows of each array (in place) with their owners' values."""
-        cols = [a.reshape(len(a), -1) for a in arrays]
+        cols = [a.reshape(len(a), int(np.prod(a.shape[1:], dtype=np.int64))) for a in arrays]
         blocks = [np.concatenate([c[s] for c in cols], axis=1) for s in self.send]
         got = self.comm.alltoall_rows(blocks, [len(r) for r in self.recv])
         for q, block in enumerate(got):

@@ -294,8 +294,8 @@ class WCSPH(Model):
 
     Under ``mpiexec -n P`` (:attr:`comm` with ``P > 1``) the particles are
     decomposed into slabs; :attr:`state` then holds this rank's particles
-    and its halo, and every result is bitwise the one-rank result. Walls and
-    open boundaries run on one rank only (:attr:`distributed`).
+    and its halo, and every result is bitwise the one-rank result, with
+    walls, moving bodies and open boundaries alike.
     """
 
     name = "wcsph"
@@ -501,6 +501,10 @@ class WCSPH(Model):
         self._comm = comm
         self._decomp = None
         if comm.size > 1 and self.distributed:
+            if not self.params["skin"] > 0.0:
+                raise ConfigError(
+                    "skin", "got 0; allowed on several ranks: > 0 (the halos' margin, e.g. 0.25)"
+                )
             skin = self.params["skin"] * self.rc
             # a ghost's values come from the fluid around its node, up to 2 r_c past
             # the ghost, which is up to r_c from a fluid particle: 4 r_c in all
@@ -850,14 +854,21 @@ class WCSPH(Model):
                 taken = b.transfer(t1, s)
                 if np.any(taken):
                     s = {k: v[~taken] for k, v in s.items()}
+        added = False
         for b in self._open:
             if isinstance(b, InflowBuffer):
                 new = b.transfer(t1, s, self.ids)
                 if len(new["m"]):
-                    # new particles go last, by id: the arrays stay sorted by (okey, id)
                     new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
-                    by_id = np.argsort(new["id"], kind="stable")
-                    s = {k: np.concatenate([v, new[k][by_id]]) for k, v in s.items()}
+                    s = {k: np.concatenate([v, new[k]]) for k, v in s.items()}
+                    added = True
+        if added:
+            # particles created since the last reorder go last, by id (several inflows
+            # interleave their layers): the arrays stay sorted by (okey, id)
+            first = int(np.searchsorted(s["okey"], NEW_KEY))
+            tail = first + np.argsort(s["id"][first:], kind="stable")
+            order = np.concatenate([np.arange(first), tail])
+            s = {k: v[order] for k, v in s.items()}
         self.state = s
         if before != [sum(b.counts.values()) for b in self._open]:
             # the pair lists key on array shapes and displacements; after a
@@ -1256,10 +1267,14 @@ class WCSPH(Model):
         except SimulationError as exc:
             found = (None, str(exc))
         results = self.comm.allgather(found)
+        # as on one rank, a non-finite array is reported before a physical check
+        bad = next((b for b, _ in results if b is not None), None)
+        if bad is not None:
+            return bad
         for _, err in results:
             if err is not None:
                 raise SimulationError(err)
-        return next((bad for bad, _ in results if bad is not None), None)
+        return None
 
     def _check_state(self, rows=None):
         """:meth:`check_finite` over the particles ``rows`` selects (all by default)."""
