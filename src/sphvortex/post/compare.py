@@ -304,8 +304,10 @@ def compare(run_dirs, out_dir) -> list[Path]:
     lines += [
         "",
         "References: St from Williamson's fit; mean Cd and Cl amplitude from 2D simulations "
-        "(Liu, Zheng & Sung 1998, interpolated in Re). A dash: fewer than the periods the "
-        "shedding analysis needs (`--periods`), or no such column.",
+        "(Liu, Zheng & Sung 1998, interpolated in Re), where the package has them "
+        "(St for 50 <= Re <= 200, Cd and Cl for 100 <= Re <= 200; none at Re = 1000, where "
+        "the real flow is three-dimensional). A dash: no reference at this Re, fewer than "
+        "the periods the shedding analysis needs (`--periods`), or no such column.",
         "",
     ]
     lines += [f"![{p.stem}]({p.name})" for p in written]
