@@ -80,20 +80,14 @@ def test_two_inflows_keep_the_order_key():
     u0 = np.zeros_like(lat.x)
     u0[:, 0] = U
     fluid = Particles(lat.x, lat.volume, u=u0, p=np.zeros(len(lat.x)))
-    pad = 6.0 * dx
-    walls = [
-        Wall(Rectangle([-pad - 2 * H, -H], [L + pad + 2 * H, 0.0]), slip="free-slip",
-             name="bottom", loads=False),
-        Wall(Rectangle([-pad - 2 * H, H], [L + pad + 2 * H, 2.0 * H]), slip="free-slip",
-             name="top", loads=False),
-    ]  # fmt: skip
+    domain, walls = sv.cases["sph-channel-flow"].channel(L, H, dx)
     bounds = [
         InflowBuffer(0.0, (0.0, 0.5 * H), (U, 0.0), name="fast"),
         InflowBuffer(0.0, (0.5 * H, H), (0.55 * U, 0.0), name="slow"),
         OutflowBuffer(L, (0.0, H), name="outflow", velocity="extrapolated"),
     ]
     model = schemes["delta"](
-        fluid, Domain([-pad - H, -H], [L + pad + H, 2.0 * H]), "rk4", walls=walls,
+        fluid, domain, "rk4", walls=walls,
         ghost_lattice=("square", dx, (0.0, 0.0)), open_boundaries=bounds,
         c0=10.0, rho0=1.0, nu=0.01,
     )  # fmt: skip

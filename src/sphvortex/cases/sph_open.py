@@ -123,6 +123,19 @@ class ChannelFlow(Case):
         u[:, 0] = 0.0 if cfg["ramp"] > 0.0 else self.U
         return u, np.zeros(len(x))
 
+    @staticmethod
+    def channel(L: float, H: float, dx: float):
+        """Domain and free-slip walls of a channel [0, L] x [0, H] with room for the buffers."""
+        pad = 6.0 * dx
+        domain = Domain([-pad - H, -H], [L + pad + H, 2.0 * H])
+        walls = [
+            Wall(Rectangle([-pad - 2 * H, -H], [L + pad + 2 * H, 0.0]), slip="free-slip",
+                 name="bottom", loads=False),
+            Wall(Rectangle([-pad - 2 * H, H], [L + pad + 2 * H, 2.0 * H]), slip="free-slip",
+                 name="top", loads=False),
+        ]  # fmt: skip
+        return domain, walls
+
     def build(self, cfg):
         self.validate(cfg)
         scheme = cfg.get("scheme") or self.default_scheme
@@ -142,14 +155,7 @@ class ChannelFlow(Case):
         def u_ref(t):
             return inflow(t)[0]
 
-        pad = 6.0 * dx
-        domain = Domain([-pad - H, -H], [L + pad + H, 2.0 * H])
-        walls = [
-            Wall(Rectangle([-pad - 2 * H, -H], [L + pad + 2 * H, 0.0]), slip="free-slip",
-                 name="bottom", loads=False),
-            Wall(Rectangle([-pad - 2 * H, H], [L + pad + 2 * H, 2.0 * H]), slip="free-slip",
-                 name="top", loads=False),
-        ]  # fmt: skip
+        domain, walls = self.channel(L, H, dx)
         nr = cfg["acoustics"] == "non-reflecting"
         if nr and cfg["outflow_velocity"] != "extrapolated":
             raise ConfigError(
