@@ -96,6 +96,14 @@ def test_fmm_matches_direct_sum(case, tol):
     assert np.max(err / scale) <= tol, f"{name}: error/bound {np.max(err / scale):.2e}"
 
 
+@pytest.mark.parametrize("n", [1, 2, 1001])
+def test_tree_bounds_equal_numpy_min_max(n):
+    x = np.random.default_rng(n).standard_normal((n, 2)) * [3.0, 1e-7] - [1.0, 2.0]
+    lo, hi = fmm._bounds(x)
+    np.testing.assert_array_equal(lo, x.min(axis=0))
+    np.testing.assert_array_equal(hi, x.max(axis=0))
+
+
 def test_expansion_order_formula():
     """p = ceil(log(tol / (2 C_theta)) / log theta), C_theta = 2 (1 + theta)/(1 - theta)."""
     assert expansion_order(1e-6, 0.5) == 24  # log(1e-6/12)/log(0.5) = 23.5

@@ -17,7 +17,7 @@ import pytest
 
 import sphvortex as sv
 from sphvortex.vortex.direct import biot_savart_direct
-from sphvortex.vortex.panels import Panels, resample_polygon
+from sphvortex.vortex.panels import BodySet, Panels, resample_polygon
 
 
 def _orders(errors):
@@ -252,6 +252,24 @@ def test_nearest_signed_distance_and_image():
     # the image is the reflection across the nearest panel's line: same distance, other side
     _, dim, _ = P.nearest(im)
     np.testing.assert_allclose(dim, -d, atol=1e-12)
+
+
+def test_target_cost_model_of_the_treecode():
+    # the load-balancing weight of the sheet velocity (fitted on a 300-panel circle:
+    # 2.4 us per target at the wall, 0.1 us beyond a diameter away, 1.0 us at s = 0.4 R)
+    P = Panels.circle(0.5, 300)
+    R = P.radius
+    s = np.array([0.0, 0.2, 0.4, 1.0, 3.0]) * R
+    x = np.column_stack([R + s, np.zeros(5)])
+    w = P.target_cost(x)
+    np.testing.assert_allclose(w, [24.0, 1 + 23 * 0.64, 1 + 23 * 0.36, 1.0, 1.0], rtol=1e-12)
+    # within 15 % of the measured ratios to the far cost where they were measured
+    np.testing.assert_allclose(w[:3], [24.0, 16.4, 10.3], rtol=0.15)
+    # several bodies: each adds its excess over the far cost
+    B = BodySet([P, Panels.circle(0.5, 300, center=(10.0, 0.0))])
+    np.testing.assert_allclose(B.target_cost(x), w, rtol=1e-12)
+    far = np.array([[5.0, 0.0]])
+    assert B.target_cost(far)[0] == 1.0
 
 
 def test_bad_input_names_the_parameter():

@@ -144,7 +144,7 @@ import numpy as np
 from scipy.special import erf
 
 from ..core import rng
-from ..core.parallel import partition
+from ..core.parallel import map_rows, partition
 from ..errors import ConfigError, SimulationError
 from ..errors import check_real as _real
 from ..registry import Registry
@@ -871,7 +871,7 @@ class LambOseenGrid(DiffusionScheme):
             for b, (P, sh) in enumerate(zip(bodies, sheets, strict=True)):
                 mine = band & (owner == b)
                 grid = self.body_grid(P)
-                g_band = self._band(xr[mine], image[mine], gamma[mine], grid, R2, rep)
+                g_band = self._band(xr[mine], image[mine], gamma[mine], grid, R2, rep, comm)
                 if sh is not None:
                     c = sh * P.length
                     released.append(math.fsum(c))
@@ -999,10 +999,9 @@ class LambOseenGrid(DiffusionScheme):
         nz = out != 0.0
         return X[nz], out[nz]
 
-    def _band(self, xb, imb, gb, grid, R2, rep):
-        out = np.zeros(len(grid.x))
+    def _band(self, xb, imb, gb, grid, R2, rep, comm=None):
         if len(xb) == 0:
-            return out
+            return np.zeros(len(grid.x))
         src = np.ascontiguousarray(np.stack([xb, imb], axis=1).reshape(-1, 2))
         B = 1.01 * self.cutoff
         allp = np.vstack([grid.x, src])
@@ -1010,16 +1009,34 @@ class LambOseenGrid(DiffusionScheme):
         nbx = int((allp[:, 0].max() - x0) // B) + 2
         nby = int((allp[:, 1].max() - y0) // B) + 2
         nstart, norder = _bin_csr(grid.x, x0, y0, B, nbx, nby)
-        S = np.empty(len(xb))
-        _band_norm(
-            src, 2, x0, y0, B, nbx, nby, nstart, norder, grid.x, grid.area, R2, self.kappa, S
-        )
+        sstart, sorder = _bin_csr(src, x0, y0, B, nbx, nby)
+        kappa = self.kappa
+
+        # each particle's norm and each node's sum depend on nothing else of their own
+        # kind, so ranks take contiguous rows of both and the gathered arrays are serial's
+        def norms(rows):
+            S = np.empty(len(rows))
+            _band_norm(
+                np.ascontiguousarray(src[2 * rows[0] : 2 * rows[-1] + 2]) if len(rows) else src[:0],
+                2, x0, y0, B, nbx, nby, nstart, norder, grid.x, grid.area, R2, kappa, S,
+            )  # fmt: skip
+            return S
+
+        idx = np.arange(len(xb))
+        S = norms(idx) if comm is None else map_rows(comm, norms, idx)
         orphan = S <= 0.0
         w = np.where(orphan, 0.0, gb / np.where(orphan, 1.0, S))
-        sstart, sorder = _bin_csr(src, x0, y0, B, nbx, nby)
-        _band_gather(
-            grid.x, grid.area, x0, y0, B, nbx, nby, sstart, sorder, src, 2, w, R2, self.kappa, out
-        )
+
+        def gather(nodes):
+            acc = np.empty(len(nodes))
+            _band_gather(
+                np.ascontiguousarray(grid.x[nodes]), np.ascontiguousarray(grid.area[nodes]),
+                x0, y0, B, nbx, nby, sstart, sorder, src, 2, w, R2, kappa, acc,
+            )  # fmt: skip
+            return acc
+
+        nodes = np.arange(len(grid.x))
+        out = gather(nodes) if comm is None else map_rows(comm, gather, nodes)
         if np.any(orphan):
             # no node within the cut-off (deep in a concave corner): the first-layer node
             # of the nearest panel takes the circulation, so none is lost

@@ -111,6 +111,7 @@ the same for every thread count.)
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numba as nb
@@ -197,6 +198,12 @@ def near_field_radius(core, tol: float) -> float:
     tol : float
         Requested relative tolerance.
     """
+    return _near_field_radius(core, float(tol))
+
+
+@functools.lru_cache(maxsize=64)
+def _near_field_radius(core, tol: float) -> float:
+    # a pure function of (core, tol), asked for by every fast sum (81 kernel evaluations)
     t = 0.5 * tol
     rho = np.geomspace(1e-3, 1e9, 3001)
 
@@ -343,6 +350,21 @@ def _build(keys, leaf_size, cx0, cy0, h0):
     return _grow(ints, nn), _grow(flt, nn)
 
 
+@nb.njit(cache=True)
+def _bounds(x):
+    # numpy's min/max along axis 0 of an (n, 2) array took 40 % of a tree build
+    lo = x[0].copy()
+    hi = x[0].copy()
+    for i in range(1, x.shape[0]):
+        for d in range(x.shape[1]):
+            v = x[i, d]
+            if v < lo[d]:
+                lo[d] = v
+            elif v > hi[d]:
+                hi[d] = v
+    return lo, hi
+
+
 @nb.njit(cache=True, parallel=True)
 def _radii(x, start, end, cx, cy, out):
     for i in nb.prange(start.size):
@@ -358,8 +380,7 @@ class _Tree:
     """Adaptive quadtree over a point set (sorted copy ``x``, permutation ``perm``)."""
 
     def __init__(self, x: np.ndarray, leaf_size: int):
-        lo = x.min(axis=0)
-        hi = x.max(axis=0)
+        lo, hi = _bounds(x)
         c = 0.5 * (lo + hi)
         # a slightly larger box keeps the extreme points off its boundary
         h = 0.5 * float(np.max(hi - lo)) * (1.0 + 1e-9)
@@ -509,55 +530,53 @@ def _ptr(c):
     return p
 
 
-def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float):
-    """Global CSR M2L and P2P lists of the target-tree nodes (and P2P near flags)."""
+def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None):
+    """Global CSR M2L and P2P lists of the target-tree nodes (and P2P near flags).
+
+    With several ranks (``comm``), each rank sorts a contiguous run of every
+    large level's nodes and the lists are gathered: a node's lists depend on
+    its parent's pass list only, so they are the serial lists whoever makes them.
+    """
     cand_ptr = np.array([0, 1], np.int64)
     cand_idx = np.zeros(1, np.int64)
     m2l_c, m2l_i, p2p_c, p2p_i, p2p_n = [], [], [], [], []
-    empty = np.zeros(0, np.int64)
     nlev = len(tt.level_ptr) - 1
+    split = comm is not None and comm.size > 1
     for lev in range(nlev):
         t_lo, t_hi = int(tt.level_ptr[lev]), int(tt.level_ptr[lev + 1])
         p_lo = int(tt.level_ptr[lev - 1]) if lev > 0 else 0
-        counts = np.zeros((t_hi - t_lo, 3), np.int64)
-        args = (
-            t_lo,
-            t_hi,
-            p_lo,
-            tt.parent,
-            tt.nch,
-            tt.cx,
-            tt.cy,
-            tt.h,
-            tt.radius,
-            cand_ptr,
-            cand_idx,
-            st.first,
-            st.nch,
-            st.cx,
-            st.cy,
-            st.h,
-            st.radius,
-            theta,
-            rc,
-            counts,
-        )
-        # the counting pass only writes `counts`; the list arguments are placeholders
-        e1 = np.zeros(1, np.int64)
-        nofl = np.zeros(0, np.bool_)
-        _interact_level(False, *args, e1, empty, e1, empty, nofl, e1, empty)
-        mp, pp, ap = _ptr(counts[:, 0]), _ptr(counts[:, 1]), _ptr(counts[:, 2])
-        mi = np.empty(mp[-1], np.int64)
-        pi = np.empty(pp[-1], np.int64)
-        ai = np.empty(ap[-1], np.int64)
-        pn = np.empty(pp[-1], np.bool_)
-        _interact_level(True, *args, mp, mi, pp, pi, pn, ap, ai)
+
+        def sort(nodes, p_lo=p_lo, cand_ptr=cand_ptr, cand_idx=cand_idx):
+            lo, hi = (int(nodes[0]), int(nodes[-1]) + 1) if len(nodes) else (0, 0)
+            return _sort_level(tt, st, theta, rc, lo, hi, p_lo, cand_ptr, cand_idx)
+
+        nodes = np.arange(t_lo, t_hi)
+        if split and t_hi - t_lo >= _LIST_SPLIT:
+            # weight: the parent's pass list, which each node sorts
+            parent = np.maximum(tt.parent[nodes], 0) - p_lo
+            weight = 1 + cand_ptr[parent + 1] - cand_ptr[parent]
+            b = partition(weight, comm.size)
+            counts, (mi, pi, pn, ai) = sort(nodes[b[comm.rank] : b[comm.rank + 1]])
+            # two gathers per level (every gather waits for the slowest rank): the counts,
+            # then each rank's four lists in one buffer
+            counts = comm.allgather_rows(counts, np.diff(b))
+            per_rank = np.array([counts[b[r] : b[r + 1]].sum(axis=0) for r in range(comm.size)])
+            m, q, c = per_rank.T
+            mine = np.concatenate([mi, pi, pn.astype(np.int64), ai])
+            flat = comm.allgather_rows(mine, m + 2 * q + c)
+            cut = np.concatenate([[0], np.cumsum(m + 2 * q + c)])
+            parts = [np.split(flat[cut[r] : cut[r + 1]], np.cumsum([m[r], q[r], q[r]]))
+                     for r in range(comm.size)]  # fmt: skip
+            mi, pi, pn, ai = (np.concatenate([pr[j] for pr in parts]) for j in range(4))
+            pn = pn.astype(np.bool_)
+        else:
+            counts, (mi, pi, pn, ai) = sort(nodes)
         m2l_c.append(counts[:, 0])
         m2l_i.append(mi)
         p2p_c.append(counts[:, 1])
         p2p_i.append(pi)
         p2p_n.append(pn)
-        cand_ptr, cand_idx = ap, ai
+        cand_ptr, cand_idx = _ptr(counts[:, 2]), ai
     return (
         _ptr(np.concatenate(m2l_c)),
         np.concatenate(m2l_i),
@@ -567,9 +586,56 @@ def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float):
     )
 
 
+def _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr, cand_idx):
+    """Counts ``(t_hi - t_lo, 3)`` and the M2L, P2P, near-flag and pass lists of nodes t_lo:t_hi."""
+    counts = np.zeros((t_hi - t_lo, 3), np.int64)
+    args = (
+        t_lo,
+        t_hi,
+        p_lo,
+        tt.parent,
+        tt.nch,
+        tt.cx,
+        tt.cy,
+        tt.h,
+        tt.radius,
+        cand_ptr,
+        cand_idx,
+        st.first,
+        st.nch,
+        st.cx,
+        st.cy,
+        st.h,
+        st.radius,
+        theta,
+        rc,
+        counts,
+    )
+    # the counting pass only writes `counts`; the list arguments are placeholders
+    e1 = np.zeros(1, np.int64)
+    empty = np.zeros(0, np.int64)
+    nofl = np.zeros(0, np.bool_)
+    _interact_level(False, *args, e1, empty, e1, empty, nofl, e1, empty)
+    mp, pp, ap = _ptr(counts[:, 0]), _ptr(counts[:, 1]), _ptr(counts[:, 2])
+    mi = np.empty(mp[-1], np.int64)
+    pi = np.empty(pp[-1], np.int64)
+    ai = np.empty(ap[-1], np.int64)
+    pn = np.empty(pp[-1], np.bool_)
+    _interact_level(True, *args, mp, mi, pp, pi, pn, ap, ai)
+    return counts, (mi, pi, pn, ai)
+
+
+#: smallest tree level (nodes) whose interaction lists ranks share rather than all sort
+_LIST_SPLIT = 256
+
+
 # ---------------------------------------------------------------------------
 # expansions
 # ---------------------------------------------------------------------------
+#: smallest level (nodes) whose M2M translations ranks share rather than all compute
+_M2M_SPLIT = 256
+
+
 def _binomials(n: int) -> np.ndarray:
     c = np.zeros((n, n))
     for i in range(n):
@@ -587,8 +653,8 @@ _M2L = np.ascontiguousarray(
 
 
 @nb.njit(cache=True, parallel=True)
-def _upward(x, g, start, end, first, nch, cx, cy, h, leaves, level_ptr, p, binom, mpole):
-    # P2M at the leaves
+def _p2m(x, g, start, end, cx, cy, h, leaves, p, out):
+    # the multipole expansion of each leaf in ``leaves`` about its centre, into out[li]
     for li in nb.prange(leaves.size):
         s = leaves[li]
         inv = 1.0 / h[s]
@@ -600,33 +666,39 @@ def _upward(x, g, start, end, first, nch, cx, cy, h, leaves, level_ptr, p, binom
                 a[k] += t
                 t *= w
         for k in range(p):
-            mpole[s, k] = a[k]
-    # M2M, children to parents, finest level first
-    nlev = level_ptr.size - 1
-    for lev in range(nlev - 2, -1, -1):
-        for s in nb.prange(level_ptr[lev], level_ptr[lev + 1]):
-            if nch[s] == 0:
-                continue
-            a = np.zeros(p, np.complex128)
-            tmp = np.empty(p, np.complex128)
-            dpow = np.empty(p, np.complex128)
-            for c in range(first[s], first[s] + nch[s]):
-                ratio = h[c] / h[s]
-                delta = complex((cx[c] - cx[s]) / h[s], (cy[c] - cy[s]) / h[s])
-                rk = 1.0
-                dk = complex(1.0, 0.0)
-                for k in range(p):
-                    tmp[k] = mpole[c, k] * rk
-                    dpow[k] = dk
-                    rk *= ratio
-                    dk *= delta
-                for l in range(p):
-                    acc = complex(0.0, 0.0)
-                    for k in range(l + 1):
-                        acc += binom[l, k] * tmp[k] * dpow[l - k]
-                    a[l] += acc
+            out[li, k] = a[k]
+
+
+@nb.njit(cache=True, parallel=True)
+def _m2m(first, nch, cx, cy, h, lo, hi, p, binom, mpole, out):
+    # M2M into the nodes lo:hi of one level from their children's expansions in mpole
+    # (a leaf keeps its own P2M expansion)
+    for i in nb.prange(hi - lo):
+        s = lo + i
+        if nch[s] == 0:
             for k in range(p):
-                mpole[s, k] = a[k]
+                out[i, k] = mpole[s, k]
+            continue
+        a = np.zeros(p, np.complex128)
+        tmp = np.empty(p, np.complex128)
+        dpow = np.empty(p, np.complex128)
+        for c in range(first[s], first[s] + nch[s]):
+            ratio = h[c] / h[s]
+            delta = complex((cx[c] - cx[s]) / h[s], (cy[c] - cy[s]) / h[s])
+            rk = 1.0
+            dk = complex(1.0, 0.0)
+            for k in range(p):
+                tmp[k] = mpole[c, k] * rk
+                dpow[k] = dk
+                rk *= ratio
+                dk *= delta
+            for l in range(p):
+                acc = complex(0.0, 0.0)
+                for k in range(l + 1):
+                    acc += binom[l, k] * tmp[k] * dpow[l - k]
+                a[l] += acc
+        for k in range(p):
+            out[i, k] = a[k]
 
 
 @nb.njit(cache=True)
@@ -992,6 +1064,9 @@ class BiotSavartFMM:
     theta : float
         Separation parameter :math:`\theta` of the interaction rule
         :math:`(R_s + R_t)/D < \theta` (0.05 to 0.9).
+    comm : communicator, optional
+        Ranks sharing the leaves' multipole expansions (P2M); every rank gets
+        all of them, bitwise the serial ones.
 
     Attributes
     ----------
@@ -1013,6 +1088,7 @@ class BiotSavartFMM:
         tol: float = 1e-6,
         leaf_size: int = DEFAULT_LEAF_SIZE,
         theta: float = DEFAULT_THETA,
+        comm=None,
     ):
         xs, gamma, sigma, self.core = check_sources(xs, gamma, sigma, core)
         self.tol = _check_range("tol", tol, *_TOL_RANGE)
@@ -1032,28 +1108,40 @@ class BiotSavartFMM:
         with np.errstate(divide="ignore"):
             self._isg2 = np.ascontiguousarray(1.0 / self._sigma**2)
         self._mpole = np.zeros((st.n_nodes, self.p), np.complex128)
-        _upward(
-            st.x,
-            self._gamma,
-            st.start,
-            st.end,
-            st.first,
-            st.nch,
-            st.cx,
-            st.cy,
-            st.h,
-            st.leaves,
-            st.level_ptr,
-            self.p,
-            _BINOM,
-            self._mpole,
-        )
 
-    def plan(self, targets=None):
+        # a leaf's expansion depends on its own points only: ranks take contiguous runs
+        # of leaves (weighed by their points) and the gathered rows are the serial ones
+        def p2m(leaves):
+            out = np.empty((len(leaves), self.p), np.complex128)
+            _p2m(st.x, self._gamma, st.start, st.end, st.cx, st.cy, st.h,
+                 np.ascontiguousarray(leaves), self.p, out)  # fmt: skip
+            return out
+
+        def m2m(nodes):
+            out = np.empty((len(nodes), self.p), np.complex128)
+            lo, hi = (int(nodes[0]), int(nodes[-1]) + 1) if len(nodes) else (0, 0)
+            _m2m(st.first, st.nch, st.cx, st.cy, st.h, lo, hi, self.p, _BINOM, self._mpole, out)
+            return out
+
+        split = comm is not None and comm.size > 1
+        if split:
+            self._mpole[st.leaves] = map_rows(comm, p2m, st.leaves, st.count[st.leaves])
+        else:
+            self._mpole[st.leaves] = p2m(st.leaves)
+        # M2M level by level, finest first; a level's nodes depend on the level below only
+        for lev in range(len(st.level_ptr) - 3, -1, -1):
+            nodes = np.arange(st.level_ptr[lev], st.level_ptr[lev + 1])
+            # a small level costs less than a gather
+            share = split and len(nodes) >= _M2M_SPLIT
+            self._mpole[nodes] = map_rows(comm, m2m, nodes) if share else m2m(nodes)
+
+    def plan(self, targets=None, comm=None):
         """Target tree and interaction lists for ``targets`` (default: the sources).
 
         Returns an opaque plan for :meth:`evaluate`; ``stats`` is updated, so
         ``stats["p2p_pairs"]`` tells the near-field cost before evaluating.
+        With a communicator of several ranks, they share the sorting of the
+        interaction lists; every rank gets the whole plan, bitwise the serial one.
         """
         st = self._tree
         if targets is None:
@@ -1063,7 +1151,7 @@ class BiotSavartFMM:
             tt = _tree_of(xt, self.leaf_size) if len(xt) else None
         if tt is None:
             return None
-        lists = _interaction_lists(tt, st, self.theta, self.rc)
+        lists = _interaction_lists(tt, st, self.theta, self.rc, comm)
         m2l_ptr, _, p2p_ptr, p2p_idx, _ = lists
         owner = np.repeat(np.arange(tt.n_nodes), np.diff(p2p_ptr))
         pairs = int(np.sum(tt.count[owner] * st.count[p2p_idx]))
@@ -1184,7 +1272,7 @@ class BiotSavartFMM:
         if self.n_sources == 0:
             m = 0 if targets is None else len(check_positions("targets", targets))
             return np.zeros((m, 2))
-        return self.evaluate(self.plan(targets), comm)
+        return self.evaluate(self.plan(targets, comm), comm)
 
 
 def biot_savart(
@@ -1236,10 +1324,10 @@ def biot_savart(
         nt = len(xs) if targets is None else len(check_positions("targets", targets))
         if method == "direct" or nt * len(xs) <= _AUTO_DIRECT_PAIRS:
             return _direct_rows(xs, gamma, sigma, targets, core, comm)
-    fmm = BiotSavartFMM(xs, gamma, sigma, core, tol, leaf_size, theta)
+    fmm = BiotSavartFMM(xs, gamma, sigma, core, tol, leaf_size, theta, comm)
     if fmm.n_sources == 0:
         return fmm(targets)
-    plan = fmm.plan(targets)
+    plan = fmm.plan(targets, comm)
     if method == "auto" and plan is not None:
         if fmm.stats["p2p_pairs"] > 0.5 * fmm.stats["direct_pairs"]:
             return _direct_rows(xs, gamma, sigma, targets, core, comm)

@@ -1120,6 +1120,21 @@ class Panels:
         """Largest distance of a vertex from :attr:`center` (bounding circle radius)."""
         return float(np.max(np.hypot(*(self.start - self.center).T)))
 
+    def target_cost(self, x) -> np.ndarray:
+        r"""Relative cost of :meth:`sheet_velocity` (treecode) at each point of ``x``.
+
+        For splitting targets between ranks by work: a point next to the wall
+        opens many panel groups, one beyond the bounding circle's diameter few.
+        Model :math:`1 + 23\max(0, 1 - s/R)^2`, :math:`s` the distance outside
+        the bounding circle of radius :math:`R`, fitted to the measured cost on
+        a 300-panel circle (24 times more at the wall than far away; within 15 %
+        for :math:`s \le R`). It only balances work: results do not depend on it.
+        """
+        x = _points_array_any("x", x)
+        R = self.radius
+        s = np.hypot(*(x - self.center).T) - R
+        return 1.0 + 23.0 * np.clip(1.0 - s / R, 0.0, 1.0) ** 2
+
 
 # ---- several bodies ----------------------------------------------------------------
 class BodySet:
@@ -1358,6 +1373,10 @@ class BodySet:
     def induced_velocity(self, x, wall: WallSolution, tol: float = 0.0) -> np.ndarray:
         """Body part of (3-14) at ``x``: the bound sheets of all bodies."""
         return self.sheet_velocity(wall.g, x, tol)
+
+    def target_cost(self, x) -> np.ndarray:
+        """Relative cost of :meth:`sheet_velocity` at each point of ``x`` (sum over the bodies)."""
+        return sum(P.target_cost(x) - 1.0 for P in self.bodies) + 1.0
 
     def nearest(self, x):
         """Nearest panel (global index), signed distance and mirror image, over all bodies.

@@ -706,21 +706,21 @@ class VortexMethod(Model):
         for B, sl, ring in zip(self.bodies, self._slices, self._rings, strict=True):
             near = np.hypot(*(x - B.center).T) <= ring
             if np.any(near):
-                # each body's panels see the vortices near that body (out[sl] is a view)
-                _near_wall_correction(
-                    cores.get(self.core, "core").kind,
-                    B.start,
-                    B.end,
-                    B.tangent,
-                    B.length,
-                    self._xq3[sl],
-                    self._wq[sl],
-                    np.ascontiguousarray(x[near]),
-                    np.ascontiguousarray(g[near]),
-                    self.sigma,
-                    self._dc,
-                    out[sl],
-                )
+                # each body's panels see the vortices near that body; a panel's correction
+                # depends on that panel alone, so ranks take contiguous runs of panels
+                xn, gn = np.ascontiguousarray(x[near]), np.ascontiguousarray(g[near])
+                xq3, wq = self._xq3[sl], self._wq[sl]
+                kind = cores.get(self.core, "core").kind
+
+                def correction(k, B=B, xq3=xq3, wq=wq, xn=xn, gn=gn, kind=kind):
+                    c = np.zeros(len(k))
+                    k = slice(k[0], k[-1] + 1) if len(k) else slice(0, 0)
+                    _near_wall_correction(kind, B.start[k], B.end[k], B.tangent[k],
+                                          B.length[k], xq3[k], wq[k], xn, gn, self.sigma,
+                                          self._dc, c)  # fmt: skip
+                    return c
+
+                out[sl] += map_rows(self.comm, correction, np.arange(B.n))
         return out
 
     def _solve(self, t, x, g, u_gauss=None) -> WallSolution:
@@ -770,10 +770,11 @@ class VortexMethod(Model):
         self.timings["velocity"] += time.perf_counter() - t0
         wall = self._solve(t, x, g, u_gauss=uv[n : n + nq])
         t0 = time.perf_counter()
+        xt = np.concatenate([x, xf])
+        # the targets next to the wall cost many times the others (and come first)
+        cost = self.panels.target_cost(xt) if self.comm.size > 1 else None
         sheet = map_rows(
-            self.comm,
-            lambda xt: self.panels.induced_velocity(xt, wall, self._sheet_tol),
-            np.concatenate([x, xf]),
+            self.comm, lambda xt: self.panels.induced_velocity(xt, wall, self._sheet_tol), xt, cost
         )
         u = self.stream_at(t) + uv[:n] + sheet[:n]
         self._far_u = self.stream_at(t) + uv[n + nq :] + sheet[n:]
