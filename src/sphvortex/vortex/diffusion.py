@@ -805,11 +805,12 @@ class LambOseenGrid(DiffusionScheme):
                         "the bands)",
                     )
 
-    def classify(self, x, panels: Panels):
+    def classify(self, x, panels: Panels, comm=None):
         """Per particle: wall distance (>= 0 after reflection), mirror image, reflected flag.
 
         Particles outside the bounding circle widened by :attr:`own_distance`
-        get distance ``inf`` without a search.
+        get distance ``inf`` without a search. With ``comm``, ranks share the
+        nearest-panel searches (each particle's is its own).
         """
         n = len(x)
         d = np.full(n, np.inf)
@@ -819,7 +820,13 @@ class LambOseenGrid(DiffusionScheme):
         idx = np.flatnonzero(near)
         reflected = np.zeros(n, dtype=bool)
         if len(idx):
-            _, dd, im = panels.nearest(x[idx])
+
+            def search(xs):
+                _, dd, im = panels.nearest(xs)
+                return np.column_stack([dd, im])
+
+            found = search(x[idx]) if comm is None else map_rows(comm, search, x[idx])
+            dd, im = found[:, 0], np.ascontiguousarray(found[:, 1:])
             inside = dd < 0.0
             # a particle inside the body is replaced by its mirror image: the pair is symmetric
             xi = np.where(inside[:, None], im, x[idx])
@@ -854,14 +861,14 @@ class LambOseenGrid(DiffusionScheme):
                 reflected = np.zeros(len(x), dtype=bool)
                 owner = np.full(len(x), -1, dtype=np.int64)
                 for b, P in enumerate(bodies):
-                    xb, ib, db, rb = self.classify(x, P)
+                    xb, ib, db, rb = self.classify(x, P, comm)
                     # the nearest body owns the particle (a particle inside a body is
                     # nearer to it than to any other, so it is reflected there)
                     m = db < d
                     xr[m], image[m], d[m], reflected[m], owner[m] = xb[m], ib[m], db[m], rb[m], b
                 sheets = [None] * len(bodies) if sheet is None else panels.split(sheet)
             else:
-                xr, image, d, reflected = self.classify(x, panels)
+                xr, image, d, reflected = self.classify(x, panels, comm)
                 owner = np.zeros(len(x), dtype=np.int64)
                 sheets = [sheet]
             band = d < self.own_distance
