@@ -9,6 +9,8 @@ import numpy as np
 from pyevtk.hl import gridToVTK, pointsToVTK
 from pyevtk.vtk import VtkGroup
 
+from ..core.parallel import RankRows
+
 
 def _point_arrays(arrays: dict, n: int) -> dict:
     """Arrays of one group as VTK point data: scalars as is, vectors split by component."""
@@ -58,12 +60,10 @@ def snapshot_to_vtk(vtk_dir: Path, stem: str, groups: dict, rank: int | None = N
     collection simply starts at the first time with particles.
 
     On a rank of a distributed run (``rank`` given), a group split between
-    the ranks (:class:`~sphvortex.io.hdf5.RankRows`) is written as this
+    the ranks (:class:`~sphvortex.core.parallel.RankRows`) is written as this
     rank's piece ``ranks/STEM_GROUP.rRRRR.vtu``; the replicated groups are
     written by rank 0 alone. Returns ``{group: path}`` of what was written.
     """
-    from .hdf5 import RankRows
-
     vtk_dir.mkdir(parents=True, exist_ok=True)
     out = {}
     for gname, arrays in groups.items():
