@@ -181,13 +181,19 @@ def scaling(args) -> dict:
         mb = statistics.median(r.get("bytes_per_step", float("nan")) for r in rows[c]) / 1e6
         print(f"{c[0]:>7} x {c[1]:<6} {med[c]:8.3f} {med[(1, 1)] / med[c]:9.2f} {mb:11.2f}")
     eff = med[(1, 1)] / (2 * med[(2, 1)])
-    print(f"parallel efficiency at 2 ranks: {eff:.1%}; states bitwise equal: {same}")
+    # the machine's speed drifts during a run: the serial and 2-rank runs of one repeat
+    # are neighbours in time, so their ratio cancels the drift that the medians keep
+    paired = [a["wall"] / (2 * b["wall"]) for a, b in zip(rows[(1, 1)], rows[(2, 1)], strict=True)]
+    print(f"parallel efficiency at 2 ranks: {eff:.1%} (medians); per repeat "
+          f"{', '.join(f'{e:.0%}' for e in paired)}, median {statistics.median(paired):.1%}; "
+          f"states bitwise equal: {same}")  # fmt: skip
     dec = rows[(2, 1)][0].get("decomposition")
     if dec:
         print(f"2 ranks: owned {dec['owned']}, halo rows {dec['halo']}, {dec['builds']} builds")
     return {
         "rows": {f"{a}x{b}": v for (a, b), v in rows.items()},
         "efficiency": eff,
+        "efficiency_per_repeat": paired,
         "bitwise_equal": same,
         "load": [load0, load1],
         "time": time.ctime(),
