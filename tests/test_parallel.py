@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphvortex.core.parallel import SERIAL, map_rows, partition, rows_of
+from sphvortex.core.parallel import SERIAL, map_range, map_rows, partition, rows_of
 
 
 @settings(max_examples=200, deadline=None)
@@ -37,6 +37,35 @@ def test_serial_map_rows_is_the_function():
     x = np.arange(12.0).reshape(6, 2)
     assert np.array_equal(map_rows(SERIAL, lambda a: 2 * a, x), 2 * x)
     assert SERIAL.bcast(5) == 5 and SERIAL.allreduce_max(3.0) == 3.0
+
+
+class _OneOfRanks:
+    """Rank ``rank`` of ``size``, whose gather returns its own block (for checking shares)."""
+
+    def __init__(self, rank, size):
+        self.rank, self.size = rank, size
+
+    def allgather_rows(self, block, counts):
+        assert len(block) == counts[self.rank]
+        return block
+
+
+@pytest.mark.parametrize("size", [2, 3])
+def test_rank_shares_of_map_rows_and_map_range_tile_the_serial_result(size):
+    x = np.arange(22.0).reshape(11, 2)
+    w = np.arange(1.0, 12.0)
+
+    def ranged(lo, hi):
+        return 3 * x[lo:hi]
+
+    rows = [map_rows(_OneOfRanks(r, size), lambda a: 3 * a, x, w) for r in range(size)]
+    ranges = [map_range(_OneOfRanks(r, size), ranged, len(x), w) for r in range(size)]
+    for shares in (rows, ranges):
+        assert np.array_equal(np.concatenate(shares), 3 * x)
+    # the same weighted split for both
+    assert [len(a) for a in rows] == [len(a) for a in ranges] == list(np.diff(partition(w, size)))
+    assert np.array_equal(map_range(None, ranged, len(x)), 3 * x)
+    assert np.array_equal(map_rows(None, lambda a: 3 * a, x), 3 * x)
 
 
 def test_launcher_detection_needs_several_ranks():

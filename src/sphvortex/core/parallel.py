@@ -295,9 +295,21 @@ def map_rows(comm, fn, x: np.ndarray, weights=None) -> np.ndarray:
 
     ``fn`` maps an ``(m, ...)`` array to an ``(m, ...)`` result row by row
     (the result of a row does not depend on the other rows), so the gathered
-    result is bitwise ``fn(x)``.
+    result is bitwise ``fn(x)``. ``comm`` None is one rank.
     """
-    if comm.size == 1:
+    if comm is None or comm.size == 1:
         return fn(x)
     lo, hi, counts = rows_of(comm, len(x), weights)
     return comm.allgather_rows(fn(x[lo:hi]), counts)
+
+
+def map_range(comm, fn, n: int, weights=None) -> np.ndarray:
+    """:func:`map_rows` over the row indices ``0 .. n-1``: ``fn(lo, hi)`` returns rows lo:hi.
+
+    For sums whose rows are ranges of a shared array (tree nodes, panels, grid
+    nodes); ``comm`` None is one rank.
+    """
+    if comm is None or comm.size == 1:
+        return fn(0, n)
+    lo, hi, counts = rows_of(comm, n, weights)
+    return comm.allgather_rows(fn(lo, hi), counts)

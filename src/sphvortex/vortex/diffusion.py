@@ -144,7 +144,7 @@ import numpy as np
 from scipy.special import erf
 
 from ..core import rng
-from ..core.parallel import map_rows, partition
+from ..core.parallel import map_range, map_rows, partition
 from ..errors import ConfigError, SimulationError
 from ..errors import check_real as _real
 from ..registry import Registry
@@ -825,7 +825,7 @@ class LambOseenGrid(DiffusionScheme):
                 _, dd, im = panels.nearest(xs)
                 return np.column_stack([dd, im])
 
-            found = search(x[idx]) if comm is None else map_rows(comm, search, x[idx])
+            found = map_rows(comm, search, x[idx])
             dd, im = found[:, 0], np.ascontiguousarray(found[:, 1:])
             inside = dd < 0.0
             # a particle inside the body is replaced by its mirror image: the pair is symmetric
@@ -1021,29 +1021,23 @@ class LambOseenGrid(DiffusionScheme):
 
         # each particle's norm and each node's sum depend on nothing else of their own
         # kind, so ranks take contiguous rows of both and the gathered arrays are serial's
-        def norms(rows):
-            S = np.empty(len(rows))
-            _band_norm(
-                np.ascontiguousarray(src[2 * rows[0] : 2 * rows[-1] + 2]) if len(rows) else src[:0],
-                2, x0, y0, B, nbx, nby, nstart, norder, grid.x, grid.area, R2, kappa, S,
-            )  # fmt: skip
+        def norms(lo, hi):
+            S = np.empty(hi - lo)
+            _band_norm(src[2 * lo : 2 * hi], 2, x0, y0, B, nbx, nby, nstart, norder, grid.x,
+                       grid.area, R2, kappa, S)  # fmt: skip
             return S
 
-        idx = np.arange(len(xb))
-        S = norms(idx) if comm is None else map_rows(comm, norms, idx)
+        S = map_range(comm, norms, len(xb))
         orphan = S <= 0.0
         w = np.where(orphan, 0.0, gb / np.where(orphan, 1.0, S))
 
-        def gather(nodes):
-            acc = np.empty(len(nodes))
-            _band_gather(
-                np.ascontiguousarray(grid.x[nodes]), np.ascontiguousarray(grid.area[nodes]),
-                x0, y0, B, nbx, nby, sstart, sorder, src, 2, w, R2, kappa, acc,
-            )  # fmt: skip
+        def gather(lo, hi):
+            acc = np.empty(hi - lo)
+            _band_gather(grid.x[lo:hi], grid.area[lo:hi], x0, y0, B, nbx, nby, sstart, sorder,
+                         src, 2, w, R2, kappa, acc)  # fmt: skip
             return acc
 
-        nodes = np.arange(len(grid.x))
-        out = gather(nodes) if comm is None else map_rows(comm, gather, nodes)
+        out = map_range(comm, gather, len(grid.x))
         if np.any(orphan):
             # no node within the cut-off (deep in a concave corner): the first-layer node
             # of the nearest panel takes the circulation, so none is lost

@@ -120,7 +120,7 @@ from llvmlite import ir
 from numba import types
 from numba.extending import intrinsic
 
-from ..core.parallel import map_rows, partition
+from ..core.parallel import map_range, map_rows, partition
 from ..core.vortex_cores import (
     ALGEBRAIC2,
     ALGEBRAIC4,
@@ -545,18 +545,14 @@ def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None)
     for lev in range(nlev):
         t_lo, t_hi = int(tt.level_ptr[lev]), int(tt.level_ptr[lev + 1])
         p_lo = int(tt.level_ptr[lev - 1]) if lev > 0 else 0
-
-        def sort(nodes, p_lo=p_lo, cand_ptr=cand_ptr, cand_idx=cand_idx):
-            lo, hi = (int(nodes[0]), int(nodes[-1]) + 1) if len(nodes) else (0, 0)
-            return _sort_level(tt, st, theta, rc, lo, hi, p_lo, cand_ptr, cand_idx)
-
-        nodes = np.arange(t_lo, t_hi)
+        args = (tt, st, theta, rc)
         if split and t_hi - t_lo >= _LIST_SPLIT:
             # weight: the parent's pass list, which each node sorts
-            parent = np.maximum(tt.parent[nodes], 0) - p_lo
+            parent = np.maximum(tt.parent[t_lo:t_hi], 0) - p_lo
             weight = 1 + cand_ptr[parent + 1] - cand_ptr[parent]
-            b = partition(weight, comm.size)
-            counts, (mi, pi, pn, ai) = sort(nodes[b[comm.rank] : b[comm.rank + 1]])
+            b = partition(weight, comm.size)  # within the level
+            lo, hi = t_lo + int(b[comm.rank]), t_lo + int(b[comm.rank + 1])
+            counts, (mi, pi, pn, ai) = _sort_level(*args, lo, hi, p_lo, cand_ptr, cand_idx)
             # two gathers per level (every gather waits for the slowest rank): the counts,
             # then each rank's four lists in one buffer
             counts = comm.allgather_rows(counts, np.diff(b))
@@ -570,7 +566,7 @@ def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None)
             mi, pi, pn, ai = (np.concatenate([pr[j] for pr in parts]) for j in range(4))
             pn = pn.astype(np.bool_)
         else:
-            counts, (mi, pi, pn, ai) = sort(nodes)
+            counts, (mi, pi, pn, ai) = _sort_level(*args, t_lo, t_hi, p_lo, cand_ptr, cand_idx)
         m2l_c.append(counts[:, 0])
         m2l_i.append(mi)
         p2p_c.append(counts[:, 1])
@@ -1117,23 +1113,19 @@ class BiotSavartFMM:
                  np.ascontiguousarray(leaves), self.p, out)  # fmt: skip
             return out
 
-        def m2m(nodes):
-            out = np.empty((len(nodes), self.p), np.complex128)
-            lo, hi = (int(nodes[0]), int(nodes[-1]) + 1) if len(nodes) else (0, 0)
-            _m2m(st.first, st.nch, st.cx, st.cy, st.h, lo, hi, self.p, _BINOM, self._mpole, out)
-            return out
-
-        split = comm is not None and comm.size > 1
-        if split:
-            self._mpole[st.leaves] = map_rows(comm, p2m, st.leaves, st.count[st.leaves])
-        else:
-            self._mpole[st.leaves] = p2m(st.leaves)
+        self._mpole[st.leaves] = map_rows(comm, p2m, st.leaves, st.count[st.leaves])
         # M2M level by level, finest first; a level's nodes depend on the level below only
         for lev in range(len(st.level_ptr) - 3, -1, -1):
-            nodes = np.arange(st.level_ptr[lev], st.level_ptr[lev + 1])
+            a, b = int(st.level_ptr[lev]), int(st.level_ptr[lev + 1])
+
+            def m2m(lo, hi, a=a):
+                out = np.empty((hi - lo, self.p), np.complex128)
+                _m2m(st.first, st.nch, st.cx, st.cy, st.h, a + lo, a + hi, self.p, _BINOM,
+                     self._mpole, out)  # fmt: skip
+                return out
+
             # a small level costs less than a gather
-            share = split and len(nodes) >= _M2M_SPLIT
-            self._mpole[nodes] = map_rows(comm, m2m, nodes) if share else m2m(nodes)
+            self._mpole[a:b] = map_range(comm if b - a >= _M2M_SPLIT else None, m2m, b - a)
 
     def plan(self, targets=None, comm=None):
         """Target tree and interaction lists for ``targets`` (default: the sources).

@@ -136,7 +136,7 @@ import numba as nb
 import numpy as np
 
 from ..core.model import Model
-from ..core.parallel import map_rows
+from ..core.parallel import map_range, map_rows
 from ..core.vortex_cores import GAUSSIAN2, GAUSSIAN4, core_factor, cores
 from ..errors import ConfigError
 from ..errors import check_real as _real
@@ -712,15 +712,15 @@ class VortexMethod(Model):
                 xq3, wq = self._xq3[sl], self._wq[sl]
                 kind = cores.get(self.core, "core").kind
 
-                def correction(k, B=B, xq3=xq3, wq=wq, xn=xn, gn=gn, kind=kind):
-                    c = np.zeros(len(k))
-                    k = slice(k[0], k[-1] + 1) if len(k) else slice(0, 0)
+                def correction(lo, hi, B=B, xq3=xq3, wq=wq, xn=xn, gn=gn, kind=kind):
+                    c = np.zeros(hi - lo)
+                    k = slice(lo, hi)
                     _near_wall_correction(kind, B.start[k], B.end[k], B.tangent[k],
                                           B.length[k], xq3[k], wq[k], xn, gn, self.sigma,
                                           self._dc, c)  # fmt: skip
                     return c
 
-                out[sl] += map_rows(self.comm, correction, np.arange(B.n))
+                out[sl] += map_range(self.comm, correction, B.n)
         return out
 
     def _solve(self, t, x, g, u_gauss=None) -> WallSolution:
