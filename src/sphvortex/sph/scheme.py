@@ -225,12 +225,7 @@ class _WallPairList:
             if same and self.xs0.shape == xs.shape:
                 if eq.max_displacement2(xs, self.xs0, d.period) <= (0.5 * self.skin) ** 2:
                     return self.rows
-            elif (
-                not same
-                and self.patching
-                and self._skey is not None
-                and self._patch(x, xs, tkey, skey)
-            ):
+            elif not same and self.patching and self._patch(x, xs, tkey, skey):
                 return self.rows
         if self.nl is None:
             self.nl = NeighbourList(
@@ -271,6 +266,8 @@ class _WallPairList:
         Returns False (the caller then rebuilds) when a kept source moved
         ``skin/2`` or the sets changed in a way re-indexing cannot follow.
         """
+        if self._skey is None:
+            return False  # the list was built without particle keys: nothing to follow
         d, s = self.domain, self.skin
         reach = self.rc + 2.0 * s
         if np.any(np.asarray(d.periodic) & (d.upper - d.lower < 2.0 * reach)):
