@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphvortex.core.exact_sum import exact_sum, exact_sums, limbs, total
+from sphvortex.core.exact_sum import _SHORT, exact_sum, exact_sums, fsum, limbs, total
 
 finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
 
@@ -47,3 +47,23 @@ def test_non_finite_values_follow_ieee():
     assert exact_sum([1.0, np.inf]) == np.inf
     assert math.isnan(exact_sum([np.inf, -np.inf]))
     assert exact_sum([]) == 0.0
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.integers(0, 3 * _SHORT), st.integers(-300, 300), st.integers(0, 2**32 - 1))
+def test_fsum_is_math_fsum_to_the_bit_on_both_sides_of_the_short_cut(n, scale, seed):
+    # the short path is math.fsum itself, the long one the accumulator: the same number
+    v = np.random.default_rng(seed).standard_normal(n) * 10.0**scale
+    try:
+        ref = math.fsum(v)
+    except OverflowError:
+        return
+    got = fsum(v)
+    assert got == ref and math.copysign(1.0, got) == math.copysign(1.0, ref)
+
+
+def test_fsum_rounds_where_math_fsum_raises():
+    # math.fsum overflows in an intermediate sum; the exact sum is representable
+    assert fsum([1e308, 1e308, -1e308]) == 1e308
+    assert math.isnan(fsum([math.inf, -math.inf]))
+    assert fsum(np.full(2 * _SHORT, 0.1)) == math.fsum([0.1] * (2 * _SHORT))

@@ -24,12 +24,15 @@ import math
 import numba as nb
 import numpy as np
 
-__all__ = ["exact_sum", "exact_sums", "limbs", "total"]
+__all__ = ["exact_sum", "exact_sums", "fsum", "limbs", "total"]
 
 # bit 0 of the accumulator weighs 2^-_OFFSET: 64 bits below the smallest
 # subnormal, so that the mantissa of any double starts at a position >= 0
 _OFFSET = 1074 + 64
 _LIMBS = 70  # bit positions up to 2^1024 plus the 84 bits a shifted mantissa spans
+# below this many terms math.fsum is faster than a call into the accumulator (it is
+# 10x slower at 45k terms: 3 ms, a fifth of a vortex-method diagnostics row)
+_SHORT = 256
 
 
 @nb.njit(cache=True)
@@ -86,6 +89,24 @@ def exact_sum(values, comm=None) -> float:
     if comm is None or comm.size == 1:
         return total([part])
     return total(comm.allgather(part))
+
+
+def fsum(values) -> float:
+    r"""The exactly rounded sum of ``values`` (flattened), the number :func:`math.fsum` gives.
+
+    Both round the exact sum :math:`\sum_i x_i` once, to nearest even, so the
+    result is the same to the bit; long arrays go through the accumulator,
+    which is about 10 times faster than :func:`math.fsum` at 45k terms. Where
+    :func:`math.fsum` would raise (an intermediate overflow, or ``inf - inf``)
+    the result is the correctly rounded one, or NaN.
+    """
+    v = np.ascontiguousarray(values, dtype=np.float64).ravel()
+    if v.size < _SHORT:
+        try:
+            return math.fsum(v)
+        except (OverflowError, ValueError):
+            pass
+    return exact_sum(v)
 
 
 def exact_sums(columns, comm=None) -> list[float]:

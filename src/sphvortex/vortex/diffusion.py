@@ -144,6 +144,7 @@ import numpy as np
 from scipy.special import erf
 
 from ..core import rng
+from ..core.exact_sum import fsum
 from ..core.parallel import map_range, map_rows, partition
 from ..errors import ConfigError, SimulationError
 from ..errors import check_real as _real
@@ -167,6 +168,9 @@ diffusion_schemes = Registry("diffusion scheme")
 
 # tile keys (tx + 2^30) << 32 | (ty + 2^30) stay positive int64 for |tx|, |ty| < 2^30
 _KEY_OFF = np.int64(1 << 30)
+#: a particle's norm in the Cartesian Stokes step, in units of one particle visit of a
+#: tile's gather (the work model that splits the tiles between ranks)
+_NORM_COST = 12.0
 # the turning angle beyond which a miter cell would be absurdly long
 _MAX_TURN = math.radians(170.0)
 
@@ -845,7 +849,7 @@ class LambOseenGrid(DiffusionScheme):
         x, gamma, sheet, ids, next_id = self._common(x, gamma, panels, sheet, ids, next_id, step)
         rep = DiffusionReport(
             n_in=len(x),
-            circulation_in=math.fsum(gamma),
+            circulation_in=fsum(gamma),
             cutoff=self.cutoff,
             spacing=self.h,
         )
@@ -881,7 +885,7 @@ class LambOseenGrid(DiffusionScheme):
                 g_band = self._band(xr[mine], image[mine], gamma[mine], grid, R2, rep, comm)
                 if sh is not None:
                     c = sh * P.length
-                    released.append(math.fsum(c))
+                    released.append(fsum(c))
                     g_band = g_band + grid.release(c, self.nu, self.dt, self.sheet_rule)
                 parts_x.append(grid.x)
                 parts_g.append(g_band)
@@ -889,9 +893,7 @@ class LambOseenGrid(DiffusionScheme):
                 parts_o.append(np.full(len(grid.x), b, dtype=np.int64))
             if sheet is not None:
                 rep.released_bodies = released
-                rep.circulation_released = (
-                    math.fsum(sheet * panels.length) if multi else released[0]
-                )
+                rep.circulation_released = fsum(sheet * panels.length) if multi else released[0]
             cart = ~band
             xc, gc = xr[cart], gamma[cart]
         else:
@@ -915,8 +917,8 @@ class LambOseenGrid(DiffusionScheme):
         drop = ~keep & (G != 0.0)
         rep.threshold = thr
         rep.n_dropped = int(np.count_nonzero(drop))
-        rep.circulation_dropped = math.fsum(G[drop])
-        rep.absolute_dropped = math.fsum(absg[drop])
+        rep.circulation_dropped = fsum(G[drop])
+        rep.absolute_dropped = fsum(absg[drop])
         X, G, A, Ow = X[keep], G[keep], A[keep], Ow[keep]
         n = len(X)
         if self.max_particles is not None and n > self.max_particles:
@@ -926,7 +928,7 @@ class LambOseenGrid(DiffusionScheme):
                 f"(now {thr:.3g}) or the diffusion step"
             )
         rep.n_out = n
-        rep.circulation_out = math.fsum(G)
+        rep.circulation_out = fsum(G)
         return DiffusionResult(
             x=np.ascontiguousarray(X),
             gamma=G,
@@ -943,10 +945,6 @@ class LambOseenGrid(DiffusionScheme):
         kappa = self.kappa
         n = len(x)
         W = 2 * math.ceil(self.cutoff / h) + 4
-        i0 = np.empty(n, dtype=np.int64)
-        j0 = np.empty(n, dtype=np.int64)
-        ex, ey, dx2, dy2 = (np.empty((n, W)) for _ in range(4))
-        S = np.empty(n)
         # tiles of T x T nodes, at least the cut-off wide (plus one node of slack for rounding)
         T = math.ceil(self.cutoff / h) + 1
         tx = np.floor(x[:, 0] / (T * h)).astype(np.int64)
@@ -967,6 +965,10 @@ class LambOseenGrid(DiffusionScheme):
         nb_slot = np.empty((len(tiles), 9), dtype=np.int64)
         _tile_neighbours(tiles, tiles, nb_slot)
         if comm is None or comm.size == 1:
+            i0 = np.empty(n, dtype=np.int64)
+            j0 = np.empty(n, dtype=np.int64)
+            ex, ey, dx2, dy2 = (np.empty((n, W)) for _ in range(4))
+            S = np.empty(n)
             _cart_norm(x, h, R2, kappa, W, i0, j0, ex, ey, dx2, dy2, S)
             w = g / S
             out = np.empty(len(tiles) * T * T)
@@ -975,27 +977,29 @@ class LambOseenGrid(DiffusionScheme):
             # each rank fills a contiguous run of tiles and weighs only the particles that
             # reach them; a tile's nodes sum the same numbers in the same order as serially
             cnt = np.diff(pstart)
-            work = np.where(nb_slot >= 0, cnt[np.maximum(nb_slot, 0)], 0).sum(axis=1)
-            b = partition(work, comm.size)
+            visits = np.where(nb_slot >= 0, cnt[np.maximum(nb_slot, 0)], 0).sum(axis=1)
+            # a tile's own particles' weights (their norms) and its nodes' gather over the
+            # particles of the 3 x 3 tiles around it; a norm costs about as much as 12 of
+            # those visits (serial profile, 40k vortices)
+            b = partition(_NORM_COST * cnt + visits, comm.size)
             lo, hi = int(b[comm.rank]), int(b[comm.rank + 1])
             reach = np.zeros(len(tiles), dtype=np.bool_)
             mine = nb_slot[lo:hi]
             reach[mine[mine >= 0]] = True
             sel = np.nonzero(reach[slot])[0]
-            sub = [np.empty((len(sel), W)) for _ in range(4)]
-            i0s, j0s, Ss = (
-                np.empty(len(sel), np.int64),
-                np.empty(len(sel), np.int64),
-                np.empty(len(sel)),
-            )
-            _cart_norm(np.ascontiguousarray(x[sel]), h, R2, kappa, W, i0s, j0s, *sub, Ss)
-            for full, part in zip((i0, j0, ex, ey, dx2, dy2, S), (i0s, j0s, *sub, Ss), strict=True):
-                full[sel] = part
-            w = np.zeros(n)
-            w[sel] = g[sel] / Ss
+            m = len(sel)
+            i0 = np.empty(m, dtype=np.int64)
+            j0 = np.empty(m, dtype=np.int64)
+            ex, ey, dx2, dy2 = (np.empty((m, W)) for _ in range(4))
+            S = np.empty(m)
+            _cart_norm(np.ascontiguousarray(x[sel]), h, R2, kappa, W, i0, j0, ex, ey, dx2, dy2, S)
+            w = g[sel] / S
+            # the gather visits only the particles of reached tiles: all of them in sel
+            local_index = np.full(n, -1, dtype=np.int64)
+            local_index[sel] = np.arange(m)
             local = np.empty((hi - lo) * T * T)
-            _cart_gather(tiles[lo:hi], T, R2, W, np.ascontiguousarray(mine), pstart, porder, i0, j0,
-                         ex, ey, dx2, dy2, w, local)  # fmt: skip
+            _cart_gather(tiles[lo:hi], T, R2, W, np.ascontiguousarray(mine), pstart,
+                         local_index[porder], i0, j0, ex, ey, dx2, dy2, w, local)  # fmt: skip
             out = comm.allgather_rows(local, np.diff(b) * T * T)
         txs = (tiles >> 32) - _KEY_OFF
         tys = (tiles & np.int64(0xFFFFFFFF)) - _KEY_OFF
@@ -1100,7 +1104,7 @@ class RandomWalk(DiffusionScheme):
         """One random-walk step; see :meth:`DiffusionScheme.diffuse`."""
         # the walk is O(n) and keyed by particle id: every rank takes the whole step itself
         x, gamma, sheet, ids, next_id = self._common(x, gamma, panels, sheet, ids, next_id, step)
-        rep = DiffusionReport(n_in=len(x), circulation_in=math.fsum(gamma))
+        rep = DiffusionReport(n_in=len(x), circulation_in=fsum(gamma))
         s = math.sqrt(2.0 * self.nu * self.dt)
         xn = x + s * rng.normal(self.seed, int(step), ids, 2, stream=0) if len(x) else x.copy()
         gn, idn = gamma.copy(), ids.copy()
@@ -1124,9 +1128,9 @@ class RandomWalk(DiffusionScheme):
                 + (s * xi[..., 1])[..., None] * panels.tangent[:, None, :]
             ).reshape(-1, 2)
             gs = np.repeat(sheet * panels.length / m, m)
-            rep.circulation_released = math.fsum(gs)
+            rep.circulation_released = fsum(gs)
             if multi:
-                rep.released_bodies = [math.fsum(v) for v in panels.split(sheet * panels.length)]
+                rep.released_bodies = [fsum(v) for v in panels.split(sheet * panels.length)]
             else:
                 rep.released_bodies = [rep.circulation_released]
             xn = np.vstack([xn, xs])
@@ -1136,7 +1140,7 @@ class RandomWalk(DiffusionScheme):
         for P in bodies:
             rep.n_reflected += self._reflect(xn, P)
         rep.n_out = len(xn)
-        rep.circulation_out = math.fsum(gn)
+        rep.circulation_out = fsum(gn)
         rep.spacing = s
         return DiffusionResult(
             x=np.ascontiguousarray(xn),

@@ -546,7 +546,7 @@ def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None)
         t_lo, t_hi = int(tt.level_ptr[lev]), int(tt.level_ptr[lev + 1])
         p_lo = int(tt.level_ptr[lev - 1]) if lev > 0 else 0
         args = (tt, st, theta, rc)
-        if split and t_hi - t_lo >= _LIST_SPLIT:
+        if split and len(cand_idx) >= _LIST_SPLIT:
             # weight: the parent's pass list, which each node sorts
             parent = np.maximum(tt.parent[t_lo:t_hi], 0) - p_lo
             weight = 1 + cand_ptr[parent + 1] - cand_ptr[parent]
@@ -621,8 +621,12 @@ def _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr, cand_idx):
     return counts, (mi, pi, pn, ai)
 
 
-#: smallest tree level (nodes) whose interaction lists ranks share rather than all sort
-_LIST_SPLIT = 256
+#: fewest candidate sources (the level's pass lists) for which ranks share a level's
+#: sorting rather than all sort it. Each shared level costs two gathers, each a wait for
+#: the slowest rank: at 40k vortices on 2 ranks sharing saved no time, and on the far
+#: wake's trees (a few sources, thousands of target nodes, one candidate each) it took
+#: 4x the sorting
+_LIST_SPLIT = 4096
 
 
 # ---------------------------------------------------------------------------
@@ -1016,6 +1020,16 @@ def _evaluate(
 # ---------------------------------------------------------------------------
 # public interface
 # ---------------------------------------------------------------------------
+@nb.njit(cache=True)
+def _mark_ancestors(parent, nodes, need):
+    # the nodes and every ancestor of theirs: the local expansions their L2P needs
+    for i in nodes:
+        j = i
+        while j >= 0 and not need[j]:
+            need[j] = True
+            j = parent[j]
+
+
 def _check_range(name, value, lo, hi, kind=float):
     try:
         v = kind(value)
@@ -1172,11 +1186,7 @@ class BiotSavartFMM:
         )  # fmt: skip
         mine = np.ascontiguousarray(leaves[b[comm.rank] : b[comm.rank + 1]])
         need = np.zeros(tt.n_nodes, dtype=np.bool_)
-        cur = mine
-        while len(cur):
-            need[cur] = True
-            cur = np.unique(tt.parent[cur])
-            cur = cur[(cur >= 0) & ~need[np.maximum(cur, 0)]]
+        _mark_ancestors(tt.parent, mine, need)
         lo = int(tt.start[mine[0]]) if len(mine) else 0
         return mine, need, lo, rows
 

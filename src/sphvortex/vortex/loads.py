@@ -51,6 +51,7 @@ import math
 
 import numpy as np
 
+from ..core.exact_sum import fsum
 from ..errors import ConfigError
 from .panels import BodySet, Panels
 
@@ -134,7 +135,7 @@ def wall_pressure(panels: Panels, gamma, dt, rho: float = 1.0, accel_t=None) -> 
     dpds = -rho * a - rho * g / dt
     # the closure residual is an O(dt) lag of the body circulation, not a load: spreading
     # it evenly keeps p single valued without biasing any panel
-    dpds = dpds - math.fsum(dpds * L) / panels.perimeter
+    dpds = dpds - fsum(dpds * L) / panels.perimeter
     jump = 0.5 * (dpds * L + np.roll(dpds * L, -1))
     p = np.concatenate([[0.0], np.cumsum(jump[:-1])])
     return p - np.sum(p * L) / panels.perimeter
@@ -211,23 +212,23 @@ def impulse(x, gamma, panels: Panels | None = None, g=None, omega: float = 0.0) 
             + 2\Omega A(y_c, -x_c),
 
     so that :math:`\mathbf F = -\rho\,dI/dt` (Graziani & Bassanini 2002).
-    Sums are formed with :func:`math.fsum` so the difference of two
+    Sums are exactly rounded (:func:`~sphvortex.core.exact_sum.fsum`) so the difference of two
     consecutive impulses is not swamped by round-off.
     """
     x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
     gam = np.asarray(gamma, dtype=np.float64).reshape(-1)
     if len(gam) != len(x):
         raise ConfigError("gamma", f"got {len(gam)} values for {len(x)} positions")
-    ix = math.fsum(gam * x[:, 1])
-    iy = -math.fsum(gam * x[:, 0])
+    ix = fsum(gam * x[:, 1])
+    iy = -fsum(gam * x[:, 0])
     if panels is not None:
         if not isinstance(panels, BodySet):
             panels = _panels(panels)
         elif omega:
             raise ConfigError("omega", "allowed: 0 for several bodies (rotation not implemented)")
         c = _per_panel("g", g, panels.n) * panels.length
-        ix += math.fsum(c * panels.midpoint[:, 1])
-        iy -= math.fsum(c * panels.midpoint[:, 0])
+        ix += fsum(c * panels.midpoint[:, 1])
+        iy -= fsum(c * panels.midpoint[:, 0])
         if omega:
             ix += 2.0 * omega * panels.area * panels.centroid[1]
             iy -= 2.0 * omega * panels.area * panels.centroid[0]

@@ -158,6 +158,7 @@ import numba as nb
 import numpy as np
 import scipy.linalg
 
+from ..core.exact_sum import fsum
 from ..errors import ConfigError
 
 __all__ = ["BodySet", "Panels", "WallSolution"]
@@ -1131,9 +1132,10 @@ class Panels:
         for :math:`s \le R`). It only balances work: results do not depend on it.
         """
         x = _points_array_any("x", x)
-        R = self.radius
-        s = np.hypot(*(x - self.center).T) - R
-        return 1.0 + 23.0 * np.clip(1.0 - s / R, 0.0, 1.0) ** 2
+        out = np.empty(len(x))
+        # a compiled loop: as numpy expressions this took 1 % of a 2-rank step
+        _target_cost(x, float(self.center[0]), float(self.center[1]), self.radius, out)
+        return out
 
 
 # ---- several bodies ----------------------------------------------------------------
@@ -1356,7 +1358,7 @@ class BodySet:
     def circulations(self, g) -> np.ndarray:
         r"""Sheet circulation :math:`\sum_{k\in b} g_k\Delta s_k` of every body."""
         gl = np.asarray(g, dtype=np.float64) * self.length
-        return np.array([math.fsum(gl[s]) for s in self.slices()])
+        return np.array([fsum(gl[s]) for s in self.slices()])
 
     # ---- velocities (3-14) ---------------------------------------------------------
     def sheet_velocity(self, g, x, tol: float = 0.0) -> np.ndarray:
@@ -1436,6 +1438,14 @@ def _series_order(tol: float) -> int:
 
 def _geometry(tr):
     return tr["start"], tr["end"], tr["cx"], tr["cy"], tr["rad"]
+
+
+@nb.njit(cache=True)
+def _target_cost(x, cx, cy, R, out):
+    # the model of Panels.target_cost, 1 + 23 max(0, 1 - s/R)^2 with s clipped at -R
+    for i in range(x.shape[0]):
+        c = min(max(1.0 - (math.hypot(x[i, 0] - cx, x[i, 1] - cy) - R) / R, 0.0), 1.0)
+        out[i] = 1.0 + 23.0 * c * c
 
 
 def _points_array_any(name, x) -> np.ndarray:

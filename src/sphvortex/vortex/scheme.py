@@ -135,6 +135,7 @@ import time
 import numba as nb
 import numpy as np
 
+from ..core.exact_sum import fsum
 from ..core.model import Model
 from ..core.parallel import map_range, map_rows
 from ..core.vortex_cores import GAUSSIAN2, GAUSSIAN4, core_factor, cores
@@ -571,7 +572,7 @@ class VortexMethod(Model):
             "area": np.ascontiguousarray(a, dtype=np.float64),
         }
         self.next_id = int(ids.max()) + 1 if len(ids) else 0
-        self.sc["initial_circulation"] = math.fsum(g)
+        self.sc["initial_circulation"] = fsum(g)
         self.sc["impulse_x"], self.sc["impulse_y"] = math.nan, math.nan
         if self.panels is not None:
             self.wall = self._solve(0.0, x, g)
@@ -788,8 +789,8 @@ class VortexMethod(Model):
         if self.far_wake == "merged":
             # the removed vorticity is the far wake, where it is
             f = self.far
-            i[0] += math.fsum(f["gamma"] * f["x"][:, 1])
-            i[1] -= math.fsum(f["gamma"] * f["x"][:, 0])
+            i[0] += fsum(f["gamma"] * f["x"][:, 1])
+            i[1] -= fsum(f["gamma"] * f["x"][:, 0])
             return i
         c = self.sc["cut_gamma"]
         if c:
@@ -893,10 +894,10 @@ class VortexMethod(Model):
         ux, uy = self.u_inf
         if self.far_wake == "merged":
             self._merge_far(xf, gf, t)
-        self.sc["dropped"] += math.fsum(gf)
-        self.sc["cut_gamma"] += math.fsum(gf)
-        self.sc["cut_ix"] += math.fsum(gf * (xf[:, 1] - uy * t))
-        self.sc["cut_iy"] -= math.fsum(gf * (xf[:, 0] - ux * t))
+        self.sc["dropped"] += fsum(gf)
+        self.sc["cut_gamma"] += fsum(gf)
+        self.sc["cut_ix"] += fsum(gf * (xf[:, 1] - uy * t))
+        self.sc["cut_iy"] -= fsum(gf * (xf[:, 0] - ux * t))
         keep = ~far
         return (
             np.ascontiguousarray(x[keep]),
@@ -1082,7 +1083,7 @@ class VortexMethod(Model):
         if self.panels is None or self.wall is None:
             return 0.0
         P = self.panels
-        return math.fsum(self.wall.g * P.length) + 2.0 * P.area * self.wall.omega
+        return fsum(self.wall.g * P.length) + 2.0 * P.area * self.wall.omega
 
     def body_circulations(self) -> np.ndarray:
         r"""Circulation :math:`\sum_{k\in b} g_k\Delta s_k + 2A_b\Omega` of every body.
@@ -1099,9 +1100,9 @@ class VortexMethod(Model):
     def diagnostics(self, t: float) -> dict[str, float]:
         """Vortex count, total circulation, loads by both routes, moments."""
         x, g = self.state["x"], self.state["gamma"]
-        fluid = math.fsum(g)
+        fluid = fsum(g)
         pos = g > 0
-        gp = math.fsum(g[pos])
+        gp = fsum(g[pos])
         with np.errstate(invalid="ignore", divide="ignore"):
             om = g / self.state["area"]
         row = {
@@ -1113,14 +1114,14 @@ class VortexMethod(Model):
             "n_far_wake": len(self.far["gamma"]),
             **self._loads,
             "omega_max": float(np.max(np.abs(om))) if len(g) else 0.0,
-            "angular_impulse": math.fsum(g * (x[:, 0] ** 2 + x[:, 1] ** 2)),
-            "moment_x": math.fsum(g * x[:, 0]),
-            "moment_y": math.fsum(g * x[:, 1]),
-            "moment_xx": math.fsum(g * x[:, 0] ** 2),
-            "moment_xy": math.fsum(g * x[:, 0] * x[:, 1]),
-            "moment_yy": math.fsum(g * x[:, 1] ** 2),
-            "centroid_pos_x": math.fsum(g[pos] * x[pos, 0]) / gp if gp > 0 else math.nan,
-            "centroid_pos_y": math.fsum(g[pos] * x[pos, 1]) / gp if gp > 0 else math.nan,
+            "angular_impulse": fsum(g * (x[:, 0] ** 2 + x[:, 1] ** 2)),
+            "moment_x": fsum(g * x[:, 0]),
+            "moment_y": fsum(g * x[:, 1]),
+            "moment_xx": fsum(g * x[:, 0] ** 2),
+            "moment_xy": fsum(g * x[:, 0] * x[:, 1]),
+            "moment_yy": fsum(g * x[:, 1] ** 2),
+            "centroid_pos_x": fsum(g[pos] * x[pos, 0]) / gp if gp > 0 else math.nan,
+            "centroid_pos_y": fsum(g[pos] * x[pos, 1]) / gp if gp > 0 else math.nan,
         }
         if self.multi:
             for name, cb, rb in zip(
