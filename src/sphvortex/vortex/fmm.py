@@ -632,6 +632,13 @@ _LIST_SPLIT = 4096
 # ---------------------------------------------------------------------------
 # expansions
 # ---------------------------------------------------------------------------
+#: cost model of a target leaf's near field and L2P, which splits the leaves between
+#: ranks: least squares over groups of 8 leaves of the 61k-point cylinder sum (one
+#: thread), 7 % rms error where counting every pair alike erred by 24 %
+_NEAR_PAIR_NS = 2.9  # a pair whose source is within the near-field radius: the core
+_POINT_PAIR_NS = 0.8  # a point-kernel pair
+_L2P_TERM_NS = 6.0  # a target's L2P, per term of the expansion (140 ns at p = 24)
+
 #: smallest level (nodes) whose M2M translations ranks share rather than all compute
 _M2M_SPLIT = 256
 
@@ -1172,12 +1179,21 @@ class BiotSavartFMM:
         }
         return tt, lists
 
-    def _share(self, tt, p2p_ptr, p2p_idx, comm):
+    def _share(self, tt, p2p_ptr, p2p_idx, p2p_near, comm):
         """This rank's target leaves, the nodes whose expansions they need, its rows."""
         leaves = tt.leaves[np.argsort(tt.start[tt.leaves], kind="stable")]
-        # leaves in Morton order tile the sorted targets; weight: near-field pairs + L2P
-        pairs = np.concatenate([[0], np.cumsum(self._tree.count[p2p_idx])])
-        work = tt.count[leaves] * (pairs[p2p_ptr[leaves + 1]] - pairs[p2p_ptr[leaves]] + self.p)
+        # leaves in Morton order tile the sorted targets; the work of a leaf: its pairs
+        # (in lanes of 4 targets), a core evaluation costing 3.7 point kernels, and L2P
+        src = self._tree.count[p2p_idx]
+        every = np.concatenate([[0], np.cumsum(src)])
+        near = np.concatenate([[0], np.cumsum(src * p2p_near)])
+        e0, e1 = p2p_ptr[leaves], p2p_ptr[leaves + 1]
+        n_near = near[e1] - near[e0]
+        lanes = (tt.count[leaves] + 3) // 4 * 4
+        work = (
+            lanes * (_NEAR_PAIR_NS * n_near + _POINT_PAIR_NS * (every[e1] - every[e0] - n_near))
+            + _L2P_TERM_NS * self.p * tt.count[leaves]
+        )
         b = partition(work, comm.size)
         rows = np.array(
             [tt.end[leaves[b[r + 1] - 1]] - tt.start[leaves[b[r]]] if b[r + 1] > b[r] else 0
@@ -1208,7 +1224,7 @@ class BiotSavartFMM:
         if comm is None or comm.size == 1:
             leaves, need, lo, rows = tt.leaves, np.ones(tt.n_nodes, dtype=np.bool_), 0, None
         else:
-            leaves, need, lo, rows = self._share(tt, p2p_ptr, p2p_idx, comm)
+            leaves, need, lo, rows = self._share(tt, p2p_ptr, p2p_idx, p2p_near, comm)
         s_c = self.rho_c**2 if self.rc > 0.0 else 0.0
         log_tc = math.log(0.5 * self.tol / _c_theta(self.theta))
         # Dynamic chunks balance the threads where the work per node varies
