@@ -124,6 +124,18 @@ def test_fast_sum_on_ranks_is_the_serial_sum(tmp_path, ranks):
 
 
 @pytest.mark.parametrize("ranks", [2, 3])
+@pytest.mark.parametrize("shared_max", [32 << 20, 0])
+def test_gathered_rows_are_every_ranks_rows_in_order(ranks, shared_max):
+    # shared_max 0: every gather through MPI_Allgatherv, none through the shared buffer
+    r = _mpiexec(ranks, [sys.executable, str(HERE / "gather_rows.py"), str(shared_max)])
+    assert r.returncode == 0, r.stderr
+    halves = re.findall(r"shared buffer (\d+) bytes", r.stdout)
+    assert len(halves) == ranks
+    # grown by doubling from 1 MB halves to hold the 1.15 MB gather
+    assert set(halves) == ({str(2 << 20)} if shared_max else {"0"})
+
+
+@pytest.mark.parametrize("ranks", [2, 3])
 def test_vortex_method_on_ranks_is_bitwise_serial(tmp_path, serial_vm, ranks):
     d = tmp_path / "vm"
     r = _mpiexec(ranks, [*SPHVORTEX, "run", *SMALL_VM, "--no-progress", "-d", str(d)])

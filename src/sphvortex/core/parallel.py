@@ -101,6 +101,54 @@ class SerialComm:
         return "SerialComm()"
 
 
+#: largest gather (bytes of the assembled array) that goes through the node's shared
+#: buffer; the buffer holds two of them. Larger ones use MPI_Allgatherv.
+SHARED_GATHER_MAX_BYTES = 32 << 20
+
+
+class _SharedRows:
+    """A buffer every rank of one node maps, for :meth:`MPIComm.allgather_rows`.
+
+    Each rank copies its block into its place and, after a barrier, every
+    rank copies the whole array out: two copies where MPI's shared-memory
+    Allgatherv makes three (through its cells), about twice as fast at the
+    vortex method's 0.5-2 MB gathers on this machine. The buffer has two
+    halves used in turn: a rank can write the next gather's rows only after
+    the barrier of the one in between, which every rank reaches after
+    copying out of this half.
+    """
+
+    def __init__(self, comm, half: int):
+        from mpi4py import MPI
+
+        self.comm = comm
+        self.half = -(-half // 64) * 64
+        self.win = MPI.Win.Allocate_shared(2 * self.half if comm.Get_rank() == 0 else 0, 1,
+                                           comm=comm)  # fmt: skip
+        buf, _ = self.win.Shared_query(0)
+        self.bytes = np.frombuffer(buf, dtype=np.uint8)
+        # a passive epoch open for the buffer's life; Sync orders the loads and stores
+        self.win.Lock_all(MPI.MODE_NOCHECK)
+        self.turn = 0
+
+    def gather(self, block: np.ndarray, counts: np.ndarray, shape: tuple) -> np.ndarray:
+        nbytes = int(np.prod(shape, dtype=np.int64)) * block.itemsize
+        base = self.half * (self.turn % 2)
+        self.turn += 1
+        every = self.bytes[base : base + nbytes].view(block.dtype).reshape(shape)
+        start = int(counts[: self.comm.Get_rank()].sum())
+        every[start : start + block.shape[0]] = block
+        self.win.Sync()
+        self.comm.Barrier()
+        self.win.Sync()
+        return every.copy()
+
+    def free(self) -> None:
+        self.comm.Barrier()
+        self.win.Unlock_all()
+        self.win.Free()
+
+
 class MPIComm:
     """Ranks of an MPI communicator (mpi4py)."""
 
@@ -111,6 +159,41 @@ class MPIComm:
         self.root = self.rank == 0
         #: bytes this rank received from the others in :meth:`allgather_rows`
         self.bytes_received = 0
+        # the node's shared gather buffer: None until the first gather, False when the
+        # ranks are not all on one node
+        self._shared = None
+
+    def _shared_rows(self, nbytes: int):
+        """The shared buffer, grown to gathers of ``nbytes``, or None (use Allgatherv).
+
+        Every rank calls this with the same ``nbytes`` (the counts are known to
+        all), so all take the same branch and the collective calls match.
+        """
+        if self._shared is False or not 0 < nbytes <= SHARED_GATHER_MAX_BYTES:
+            return None
+        if self._shared is None:
+            from mpi4py import MPI
+
+            node = self.comm.Split_type(MPI.COMM_TYPE_SHARED)
+            if node.Get_size() != self.size:
+                node.Free()
+                self._shared = False
+                return None
+            self._node = node
+        elif self._shared.half >= nbytes:
+            return self._shared
+        else:
+            self._shared.free()
+        # grown by doubling, so that a run settles on a buffer after a few gathers
+        half = max(nbytes, 2 * self._shared.half if self._shared else 1 << 20)
+        self._shared = _SharedRows(self._node, min(half, SHARED_GATHER_MAX_BYTES))
+        return self._shared
+
+    def close(self) -> None:
+        """Free the shared gather buffer (collective; at exit, before MPI finalizes)."""
+        if self._shared:
+            self._shared.free()
+        self._shared = None
 
     def allgather_rows(self, block: np.ndarray, counts) -> np.ndarray:
         """Concatenate every rank's ``block`` (``counts[r]`` rows on rank ``r``) on all ranks.
@@ -128,11 +211,16 @@ class MPIComm:
                 f"{counts[self.rank]}"
             )
         row = int(np.prod(block.shape[1:], dtype=np.int64))
-        out = np.empty((int(counts.sum()), *block.shape[1:]), dtype=block.dtype)
-        sizes = counts * row
-        displs = np.concatenate([[0], np.cumsum(sizes)[:-1]])
-        mpitype = MPI._typedict[block.dtype.char]
-        self.comm.Allgatherv([block, mpitype], [out, sizes, displs, mpitype])
+        shape = (int(counts.sum()), *block.shape[1:])
+        shared = self._shared_rows(shape[0] * row * block.itemsize)
+        if shared is not None:
+            out = shared.gather(block, counts, shape)
+        else:
+            out = np.empty(shape, dtype=block.dtype)
+            sizes = counts * row
+            displs = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+            mpitype = MPI._typedict[block.dtype.char]
+            self.comm.Allgatherv([block, mpitype], [out, sizes, displs, mpitype])
         self.bytes_received += (out.size - block.size) * out.itemsize
         return out
 
