@@ -533,53 +533,110 @@ def _ptr(c):
 def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None):
     """Global CSR M2L and P2P lists of the target-tree nodes (and P2P near flags).
 
-    With several ranks (``comm``), each rank sorts a contiguous run of every
-    large level's nodes and the lists are gathered: a node's lists depend on
-    its parent's pass list only, so they are the serial lists whoever makes them.
+    With several ranks (``comm``), the first level with many nodes and
+    candidates is cut into runs of nodes; each rank sorts its run and every
+    level of the subtrees below it, and the lists are gathered once at the
+    end. A node's lists depend on its parent's pass list only, so they are
+    the serial lists whoever makes them.
     """
     cand_ptr = np.array([0, 1], np.int64)
     cand_idx = np.zeros(1, np.int64)
-    m2l_c, m2l_i, p2p_c, p2p_i, p2p_n = [], [], [], [], []
+    levels = []
     nlev = len(tt.level_ptr) - 1
-    split = comm is not None and comm.size > 1
+    split = comm is not None and comm.size > 1 and st.n_nodes >= _SUBTREE_SOURCES
     for lev in range(nlev):
         t_lo, t_hi = int(tt.level_ptr[lev]), int(tt.level_ptr[lev + 1])
         p_lo = int(tt.level_ptr[lev - 1]) if lev > 0 else 0
-        args = (tt, st, theta, rc)
-        if split and len(cand_idx) >= _LIST_SPLIT:
-            # weight: the parent's pass list, which each node sorts
-            parent = np.maximum(tt.parent[t_lo:t_hi], 0) - p_lo
-            weight = 1 + cand_ptr[parent + 1] - cand_ptr[parent]
-            b = partition(weight, comm.size)  # within the level
-            lo, hi = t_lo + int(b[comm.rank]), t_lo + int(b[comm.rank + 1])
-            counts, (mi, pi, pn, ai) = _sort_level(*args, lo, hi, p_lo, cand_ptr, cand_idx)
-            # two gathers per level (every gather waits for the slowest rank): the counts,
-            # then each rank's four lists in one buffer
-            counts = comm.allgather_rows(counts, np.diff(b))
-            per_rank = np.array([counts[b[r] : b[r + 1]].sum(axis=0) for r in range(comm.size)])
-            m, q, c = per_rank.T
-            mine = np.concatenate([mi, pi, pn.astype(np.int64), ai])
-            flat = comm.allgather_rows(mine, m + 2 * q + c)
-            cut = np.concatenate([[0], np.cumsum(m + 2 * q + c)])
-            parts = [np.split(flat[cut[r] : cut[r + 1]], np.cumsum([m[r], q[r], q[r]]))
-                     for r in range(comm.size)]  # fmt: skip
-            mi, pi, pn, ai = (np.concatenate([pr[j] for pr in parts]) for j in range(4))
-            pn = pn.astype(np.bool_)
-        else:
-            counts, (mi, pi, pn, ai) = _sort_level(*args, t_lo, t_hi, p_lo, cand_ptr, cand_idx)
-        m2l_c.append(counts[:, 0])
-        m2l_i.append(mi)
-        p2p_c.append(counts[:, 1])
-        p2p_i.append(pi)
-        p2p_n.append(pn)
+        if split and t_hi - t_lo >= _SUBTREE_NODES and len(cand_idx) >= _SUBTREE_CANDIDATES:
+            levels += _subtree_lists(tt, st, theta, rc, comm, lev, p_lo, cand_ptr, cand_idx)
+            break
+        counts, (mi, pi, pn, ai) = _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr,
+                                               cand_idx)  # fmt: skip
+        levels.append((counts[:, 0], mi, counts[:, 1], pi, pn))
         cand_ptr, cand_idx = _ptr(counts[:, 2]), ai
-    return (
-        _ptr(np.concatenate(m2l_c)),
-        np.concatenate(m2l_i),
-        _ptr(np.concatenate(p2p_c)),
-        np.concatenate(p2p_i),
-        np.concatenate(p2p_n),
-    )
+    m2l_c, m2l_i, p2p_c, p2p_i, p2p_n = (np.concatenate(part) for part in zip(*levels, strict=True))
+    return _ptr(m2l_c), m2l_i, _ptr(p2p_c), p2p_i, p2p_n
+
+
+def _subtree_ranges(tt: _Tree, lev0: int, lo: int, hi: int) -> list[tuple[int, int]]:
+    """Node ranges, level by level from ``lev0``, of the subtrees of its nodes lo:hi."""
+    out = [(lo, hi)]
+    for lev in range(lev0 + 1, len(tt.level_ptr) - 1):
+        # children are stored in their parents' order: a run of parents has a run of children
+        inner = np.flatnonzero(tt.nch[lo:hi] > 0) + lo
+        if len(inner) == 0:
+            lo = hi = int(tt.level_ptr[lev])
+        else:
+            lo, hi = int(tt.first[inner[0]]), int(tt.first[inner[-1]] + tt.nch[inner[-1]])
+        out.append((lo, hi))
+    return out
+
+
+def _subtree_lists(tt, st, theta, rc, comm, lev0, p_lo, cand_ptr, cand_idx):
+    """Lists of the nodes of levels lev0.. (see :func:`_interaction_lists`), ranks sharing subtrees.
+
+    Every node of a deeper level descends from one node of level lev0, so the
+    ranks' subtrees tile every level. Two gathers: the counts, then each
+    rank's lists in one buffer; the gathered rows, by rank, are put in node
+    order by their node ids.
+    """
+    t_lo, t_hi = int(tt.level_ptr[lev0]), int(tt.level_ptr[lev0 + 1])
+    # a subtree's sorting grows with the targets below it
+    b = t_lo + partition(1 + tt.count[t_lo:t_hi], comm.size)
+    ranges = [_subtree_ranges(tt, lev0, int(b[r]), int(b[r + 1])) for r in range(comm.size)]
+    mine_c, mine_m, mine_p, mine_n = [], [], [], []
+    cp, ci, plo = cand_ptr, cand_idx, p_lo
+    for lo, hi in ranges[comm.rank]:
+        counts, (mi, pi, pn, ai) = _sort_level(tt, st, theta, rc, lo, hi, plo, cp, ci)
+        mine_c.append(counts[:, :2])
+        mine_m.append(mi)
+        mine_p.append(pi)
+        mine_n.append(pn)
+        cp, ci, plo = _ptr(counts[:, 2]), ai, lo
+    rows = np.array([sum(hi - lo for lo, hi in rr) for rr in ranges], dtype=np.int64)
+    counts = comm.allgather_rows(np.concatenate(mine_c), rows)
+    ends = np.concatenate([[0], np.cumsum(rows)])
+    mq = np.concatenate([[[0, 0]], np.cumsum(counts, axis=0)])[ends]
+    m, q = (np.ascontiguousarray(c) for c in np.diff(mq, axis=0).T)
+    mine = np.concatenate([*mine_m, *mine_p, np.concatenate(mine_n).astype(np.int64)])
+    flat = comm.allgather_rows(mine, m + 2 * q)
+    # the gathered rows are the nodes of each rank's ranges, level by level, rank by rank;
+    # each row's entries move from the gathered buffer to their node's place
+    ids = np.concatenate([np.arange(lo, hi) for rr in ranges for lo, hi in rr]) - t_lo
+    n_sub = tt.n_nodes - t_lo
+    per_m = np.zeros(n_sub, np.int64)
+    per_q = np.zeros(n_sub, np.int64)
+    per_m[ids] = counts[:, 0]
+    per_q[ids] = counts[:, 1]
+    m2l = np.empty(int(m.sum()), np.int64)
+    p2p = np.empty(int(q.sum()), np.int64)
+    near = np.empty(int(q.sum()), np.bool_)
+    _place_lists(flat, rows, m, q, ids, counts, _ptr(per_m), _ptr(per_q), m2l, p2p, near)
+    return [(per_m, m2l, per_q, p2p, near)]
+
+
+@nb.njit(cache=True)
+def _place_lists(flat, rows, m, q, ids, counts, m_ptr, q_ptr, m2l, p2p, near):
+    # flat holds, rank by rank, the M2L lists of the rank's rows, their P2P lists, then
+    # their near flags; row k of the gathered counts is node ids[k]
+    k = 0
+    at = 0
+    for r in range(rows.shape[0]):
+        sm = at
+        sp = at + m[r]
+        sn = sp + q[r]
+        for _ in range(rows[r]):
+            i = ids[k]
+            for e in range(counts[k, 0]):
+                m2l[m_ptr[i] + e] = flat[sm + e]
+            for e in range(counts[k, 1]):
+                p2p[q_ptr[i] + e] = flat[sp + e]
+                near[q_ptr[i] + e] = flat[sn + e] != 0
+            sm += counts[k, 0]
+            sp += counts[k, 1]
+            sn += counts[k, 1]
+            k += 1
+        at += m[r] + 2 * q[r]
 
 
 def _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr, cand_idx):
@@ -621,12 +678,13 @@ def _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr, cand_idx):
     return counts, (mi, pi, pn, ai)
 
 
-#: fewest candidate sources (the level's pass lists) for which ranks share a level's
-#: sorting rather than all sort it. Each shared level costs two gathers, each a wait for
-#: the slowest rank: at 40k vortices on 2 ranks sharing saved no time, and on the far
-#: wake's trees (a few sources, thousands of target nodes, one candidate each) it took
-#: 4x the sorting
-_LIST_SPLIT = 4096
+#: ranks share the interaction lists from the first target level of this many nodes and
+#: pass-list candidates on (each sorting the subtrees of a run of that level's nodes), for
+#: source trees of this many nodes or more; the far wake's trees (a few sources, one
+#: candidate per target node) sort faster than two gathers take
+_SUBTREE_NODES = 128
+_SUBTREE_CANDIDATES = 512
+_SUBTREE_SOURCES = 64
 
 
 # ---------------------------------------------------------------------------
