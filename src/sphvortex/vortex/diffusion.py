@@ -339,6 +339,9 @@ class DiffusionResult:
     owner : ndarray of int64, shape (n,), optional
         Body whose band holds the particle (its index in the body set, 0 for a
         single body), -1 on the Cartesian grid; None for the random walk.
+    node : ndarray of int64, shape (n,), optional
+        Index of the particle's node in its body's grid (:meth:`body_grid`),
+        -1 on the Cartesian grid; None for the random walk.
     """
 
     x: np.ndarray
@@ -349,6 +352,7 @@ class DiffusionResult:
     next_id: int
     report: DiffusionReport = field(default_factory=DiffusionReport)
     owner: np.ndarray | None = None
+    node: np.ndarray | None = None
 
     @property
     def vorticity(self) -> np.ndarray:
@@ -854,7 +858,7 @@ class LambOseenGrid(DiffusionScheme):
             spacing=self.h,
         )
         R2 = self.cutoff**2
-        parts_x, parts_g, parts_a, parts_o = [], [], [], []
+        parts_x, parts_g, parts_a, parts_o, parts_n = [], [], [], [], []
         if panels is not None:
             multi = isinstance(panels, BodySet)
             bodies = panels.bodies if multi else [panels]
@@ -891,6 +895,7 @@ class LambOseenGrid(DiffusionScheme):
                 parts_g.append(g_band)
                 parts_a.append(grid.area)
                 parts_o.append(np.full(len(grid.x), b, dtype=np.int64))
+                parts_n.append(np.arange(len(grid.x), dtype=np.int64))
             if sheet is not None:
                 rep.released_bodies = released
                 rep.circulation_released = fsum(sheet * panels.length) if multi else released[0]
@@ -904,13 +909,16 @@ class LambOseenGrid(DiffusionScheme):
             parts_g.append(G)
             parts_a.append(np.full(len(X), self.h * self.h))
             parts_o.append(np.full(len(X), -1, dtype=np.int64))
+            parts_n.append(np.full(len(X), -1, dtype=np.int64))
         if parts_x:
             X = np.concatenate(parts_x)
             G = np.concatenate(parts_g)
             A = np.concatenate(parts_a)
             Ow = np.concatenate(parts_o)
+            Nd = np.concatenate(parts_n)
         else:
-            X, G, A, Ow = np.zeros((0, 2)), np.zeros(0), np.zeros(0), np.zeros(0, dtype=np.int64)
+            X, G, A = np.zeros((0, 2)), np.zeros(0), np.zeros(0)
+            Ow, Nd = np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
         absg = np.abs(G)
         thr = max(self.min_circulation, self.drop_tol * (float(absg.max()) if len(G) else 0.0))
         keep = absg > thr
@@ -919,7 +927,7 @@ class LambOseenGrid(DiffusionScheme):
         rep.n_dropped = int(np.count_nonzero(drop))
         rep.circulation_dropped = fsum(G[drop])
         rep.absolute_dropped = fsum(absg[drop])
-        X, G, A, Ow = X[keep], G[keep], A[keep], Ow[keep]
+        X, G, A, Ow, Nd = X[keep], G[keep], A[keep], Ow[keep], Nd[keep]
         n = len(X)
         if self.max_particles is not None and n > self.max_particles:
             raise ParticleLimitError(
@@ -938,6 +946,7 @@ class LambOseenGrid(DiffusionScheme):
             next_id=next_id + n,
             report=rep,
             owner=Ow,
+            node=Nd,
         )
 
     def _cartesian(self, x, g, R2, comm=None):

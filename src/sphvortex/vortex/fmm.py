@@ -1086,6 +1086,25 @@ def _evaluate(
 # public interface
 # ---------------------------------------------------------------------------
 @nb.njit(cache=True)
+def _leaf_work(leaves, tstart, tend, sstart, send, p2p_ptr, p2p_idx, p2p_near, p, work):
+    # the cost model of _evaluate in ns: pairs in lanes of 4 targets, the core pairs
+    # dearer, and the L2P of every target
+    for k in range(leaves.size):
+        i = leaves[k]
+        nt = tend[i] - tstart[i]
+        near = 0
+        point = 0
+        for e in range(p2p_ptr[i], p2p_ptr[i + 1]):
+            s = p2p_idx[e]
+            if p2p_near[e]:
+                near += send[s] - sstart[s]
+            else:
+                point += send[s] - sstart[s]
+        lanes = (nt + 3) // 4 * 4
+        work[k] = lanes * (_NEAR_PAIR_NS * near + _POINT_PAIR_NS * point) + _L2P_TERM_NS * p * nt
+
+
+@nb.njit(cache=True)
 def _mark_ancestors(parent, nodes, need):
     # the nodes and every ancestor of theirs: the local expansions their L2P needs
     for i in nodes:
@@ -1242,16 +1261,9 @@ class BiotSavartFMM:
         leaves = tt.leaves[np.argsort(tt.start[tt.leaves], kind="stable")]
         # leaves in Morton order tile the sorted targets; the work of a leaf: its pairs
         # (in lanes of 4 targets), a core evaluation costing 3.7 point kernels, and L2P
-        src = self._tree.count[p2p_idx]
-        every = np.concatenate([[0], np.cumsum(src)])
-        near = np.concatenate([[0], np.cumsum(src * p2p_near)])
-        e0, e1 = p2p_ptr[leaves], p2p_ptr[leaves + 1]
-        n_near = near[e1] - near[e0]
-        lanes = (tt.count[leaves] + 3) // 4 * 4
-        work = (
-            lanes * (_NEAR_PAIR_NS * n_near + _POINT_PAIR_NS * (every[e1] - every[e0] - n_near))
-            + _L2P_TERM_NS * self.p * tt.count[leaves]
-        )
+        work = np.empty(len(leaves))
+        _leaf_work(leaves, tt.start, tt.end, self._tree.start, self._tree.end, p2p_ptr, p2p_idx,
+                   p2p_near, self.p, work)  # fmt: skip
         b = partition(work, comm.size)
         rows = np.array(
             [tt.end[leaves[b[r + 1] - 1]] - tt.start[leaves[b[r]]] if b[r + 1] > b[r] else 0

@@ -964,11 +964,9 @@ class VortexMethod(Model):
         for b, P in enumerate(self.bodies):
             grid = self._scheme(tau).body_grid(P)
             bf = res.body_fitted if not self.multi else res.owner == b
-            # the body-fitted particles are the surviving grid nodes, in grid order
-            key = grid.x[:, 0] + 1j * grid.x[:, 1]
-            sub = res.x[bf, 0] + 1j * res.x[bf, 1]
+            # the body-fitted particles are the surviving grid nodes
             gam = np.zeros(len(grid.x))
-            gam[np.isin(key, sub)] = res.gamma[bf]
+            gam[res.node[bf]] = res.gamma[bf]
             J = min(3, grid.layers)
             out = np.zeros((P.n, J))
             for j in range(J):
