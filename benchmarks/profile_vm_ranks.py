@@ -125,7 +125,8 @@ def main(argv=None) -> int:
         model.step(t, dt, step)
         t, step = t + dt, step + 1
     wall = (time.perf_counter() - w0) / args.steps
-    mine = {k: [1e3 * v / args.steps, timers.calls[k] / args.steps] for k, v in timers.seconds.items()}
+    per_step = 1.0 / args.steps
+    mine = {k: [1e3 * v * per_step, timers.calls[k] * per_step] for k, v in timers.seconds.items()}
     ranks = comm.allgather(mine) if comm.size > 1 else [mine]
     walls = comm.allgather(wall) if comm.size > 1 else [wall]
     if not comm.root:

@@ -313,3 +313,37 @@ def test_bad_input_names_parameter(changes, parameter, method):
         biot_savart(**kwargs)
     assert info.value.parameter == parameter
     assert "allowed" in str(info.value)
+
+
+def test_l2p_from_the_expansions_order_gives_the_bits_of_all_p_terms(monkeypatch):
+    # The local expansion's terms above the highest M2L order reaching a node are exactly
+    # zero, so Horner may start there: compare with the sum over all p terms, bit for bit
+    real = fmm._evaluate
+    orders = []
+
+    def both_ways(*args):
+        args = list(args)
+        k = next(i for i, a in enumerate(args) if getattr(a, "dtype", None) == np.complex128)
+        order, p, u = args[k + 1], args[k + 2], args[-1]
+        real(*args)
+        short = u.copy()
+        args[k + 1] = np.full_like(order, p)
+        real(*args)
+        orders.append((int(order.min()), int(order.max()), p))
+        assert np.array_equal(short.view(np.int64), u.view(np.int64))
+
+    monkeypatch.setattr(fmm, "_evaluate", both_ways)
+    rng = np.random.default_rng(3)
+    x = rng.random((4000, 2))
+    g = rng.standard_normal(4000)
+    u = fmm.biot_savart(x, g, 0.01, method="fmm")
+    # a far wake: a few distant sources seen by many targets, low orders almost everywhere
+    far = 40.0 + rng.random((20, 2))
+    gf = rng.standard_normal(20)
+    uf = fmm.biot_savart(far, gf, 0.25, targets=x, method="fmm")
+    assert len(orders) == 2 and all(hi <= p for _, hi, p in orders)
+    assert orders[1][1] < orders[1][2]  # the shortcut applied: no node needed all p terms
+    # and the sums are right: within the fast sum's tolerance (1e-6) of the direct ones
+    refs = (biot_savart_direct(x, g, 0.01), biot_savart_direct(far, gf, 0.25, x))
+    for got, ref in zip((u, uf), refs, strict=True):
+        assert np.max(np.abs(got - ref)) < 1e-6 * np.max(np.abs(ref))

@@ -799,7 +799,12 @@ def _downward(
     m2l,
     need,
     local,
+    order,
 ):
+    # order[i]: the terms of node i's local expansion that can be non-zero (the highest
+    # M2L order into it or any ancestor); the others are exactly 0, so the L2P's Horner
+    # scheme may start there and give the same bits. (The L2L keeps all p terms: with
+    # reassociation a shorter sum could be vectorized into other partial sums.)
     nlev = tlevel_ptr.size - 1
     for lev in range(nlev):
         for i in nb.prange(tlevel_ptr[lev], tlevel_ptr[lev + 1]):
@@ -808,7 +813,9 @@ def _downward(
                 continue
             b = np.zeros(p, np.complex128)
             par = tpar[i]
+            qi = 0
             if par >= 0:
+                qi = order[par]
                 # L2L from the parent: Taylor shift by delta, then rescale
                 ratio = th[i] / th[par]
                 delta = complex((tcx[i] - tcx[par]) / th[par], (tcy[i] - tcy[par]) / th[par])
@@ -832,6 +839,7 @@ def _downward(
                 dy = tcy[i] - scy[s]
                 d2 = dx * dx + dy * dy
                 q = _order(srad[s], trad[i], math.sqrt(d2), log_tc, p)
+                qi = max(qi, q)
                 # 1/D by hand: numba's complex division and abs guard against
                 # overflow at several times the cost
                 inv = complex(dx / d2, -dy / d2)
@@ -857,6 +865,7 @@ def _downward(
                     vl *= vt
             for k in range(p):
                 local[i, k] = b[k]
+            order[i] = qi
 
 
 # ---- near field ---------------------------------------------------------------
@@ -1024,6 +1033,7 @@ def _evaluate(
     trad,
     tleaves,
     local,
+    order,
     p,
     sx,
     sy,
@@ -1075,8 +1085,10 @@ def _evaluate(
         for k in range(nt):
             # L2P by Horner; u_x - i u_y = f / (2 pi i)
             w = complex((lx[k] - cx) * inv, (ly[k] - cy) * inv)
-            f = local[i, p - 1]
-            for l in range(p - 2, -1, -1):
+            # the terms above order[i] are 0: Horner over them leaves f = 0 exactly
+            q = max(order[i], 1)
+            f = local[i, q - 1]
+            for l in range(q - 2, -1, -1):
                 f = f * w + local[i, l]
             u[t0 + k, 0] = (f.imag + ax[k]) * _INV2PI
             u[t0 + k, 1] = (f.real + ay[k]) * _INV2PI
@@ -1290,6 +1302,7 @@ class BiotSavartFMM:
         tt, (m2l_ptr, m2l_idx, p2p_ptr, p2p_idx, p2p_near) = plan
         st = self._tree
         local = np.empty((tt.n_nodes, self.p), np.complex128)
+        order = np.zeros(tt.n_nodes, np.int64)
         us = np.empty((len(tt.x), 2))
         if comm is None or comm.size == 1:
             leaves, need, lo, rows = tt.leaves, np.ones(tt.n_nodes, dtype=np.bool_), 0, None
@@ -1321,6 +1334,7 @@ class BiotSavartFMM:
                 _M2L,
                 need,
                 local,
+                order,
             )
             _evaluate(
                 self.core.kind,
@@ -1334,6 +1348,7 @@ class BiotSavartFMM:
                 tt.radius,
                 leaves,
                 local,
+                order,
                 self.p,
                 st.px,
                 st.py,
