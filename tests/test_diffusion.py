@@ -215,6 +215,10 @@ def test_circulation_conserved_with_body_sheet_and_dropping():
         assert abs(rep.circulation_error) < 1e-13 * scale
         assert rep.n_dropped > 0 and np.all(np.abs(r.gamma) > rep.threshold)
         assert abs(math.fsum(r.gamma) - rep.circulation_out) == 0.0
+        # each body-fitted particle names its node of the body grid, the others none
+        bf = r.body_fitted
+        assert np.array_equal(r.x[bf], s.body_grid(P).x[r.node[bf]])
+        assert np.all(r.node[~bf] == -1) and len(np.unique(r.node[bf])) == np.count_nonzero(bf)
         x, g = r.x, r.gamma
     assert rep.n_body_fitted > 0 and rep.n_out > rep.n_body_fitted
     # no new particle inside the body

@@ -160,7 +160,8 @@ class MPIComm:
         #: bytes this rank received from the others in :meth:`allgather_rows`
         self.bytes_received = 0
         # the node's shared gather buffer: None until the first gather, False when the
-        # ranks are not all on one node
+        # ranks are not all on one node. It is not freed at exit: MPI_Finalize releases
+        # it, and a collective free at exit could wait for a rank that is gone
         self._shared = None
 
     def _shared_rows(self, nbytes: int):
@@ -188,12 +189,6 @@ class MPIComm:
         half = max(nbytes, 2 * self._shared.half if self._shared else 1 << 20)
         self._shared = _SharedRows(self._node, min(half, SHARED_GATHER_MAX_BYTES))
         return self._shared
-
-    def close(self) -> None:
-        """Free the shared gather buffer (collective; at exit, before MPI finalizes)."""
-        if self._shared:
-            self._shared.free()
-        self._shared = None
 
     def allgather_rows(self, block: np.ndarray, counts) -> np.ndarray:
         """Concatenate every rank's ``block`` (``counts[r]`` rows on rank ``r``) on all ranks.
