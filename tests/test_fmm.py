@@ -347,3 +347,29 @@ def test_l2p_from_the_expansions_order_gives_the_bits_of_all_p_terms(monkeypatch
     refs = (biot_savart_direct(x, g, 0.01), biot_savart_direct(far, gf, 0.25, x))
     for got, ref in zip((u, uf), refs, strict=True):
         assert np.max(np.abs(got - ref)) < 1e-6 * np.max(np.abs(ref))
+
+
+def test_a_tree_is_reused_across_two_sums_and_never_for_changed_points(monkeypatch):
+    # a vortex-method stage: the vortices' sum, then the far wake's sum at the same points;
+    # the second sum's target tree is the first's source tree (built once, not twice)
+    built = []
+    real = fmm._Tree.__init__
+
+    def counting(self, x, leaf_size):
+        built.append(len(x))
+        real(self, x, leaf_size)
+
+    monkeypatch.setattr(fmm._Tree, "__init__", counting)
+    monkeypatch.setattr(fmm, "_recent_trees", [])
+    rng = np.random.default_rng(8)
+    x, g = rng.random((6000, 2)), rng.standard_normal(6000)
+    far, gf = 30.0 + rng.random((200, 2)), rng.standard_normal(200)
+    fmm.biot_savart(x, g, 0.01, method="fmm")
+    fmm.biot_savart(far, gf, 0.25, targets=x, method="fmm")
+    assert built == [6000, 200]
+    # the same array changed in place is other points: a new tree, and the right sum
+    x[:, 0] *= 2.0
+    u = fmm.biot_savart(far, gf, 0.25, targets=x, method="fmm")
+    assert built == [6000, 200, 6000]
+    ref = biot_savart_direct(far, gf, 0.25, x)
+    assert np.max(np.abs(u - ref)) < 1e-6 * np.max(np.abs(ref))

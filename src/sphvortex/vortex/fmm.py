@@ -418,22 +418,28 @@ class _Tree:
         return self.end - self.start
 
 
-_last_tree: list = []
+#: trees kept for reuse, newest last: (copy of the points, leaf size, tree)
+_recent_trees: list = []
+#: how many: a vortex-method stage sums the vortices (tree A of vortices, Gauss points
+#: and far wake), then the far wake at those points (its own small tree B, then the
+#: target tree: A again). With one kept, B evicted A and A was built twice per stage.
+_TREES_KEPT = 2
 
 
 def _tree_of(x: np.ndarray, leaf_size: int) -> _Tree:
-    """The tree of ``x``, reusing the last one built if it was for the same points.
+    """The tree of ``x``, reusing one of the last trees built if it was for the same points.
 
     A step of the vortex method sums the vortices and then the far wake at the
     same points (vortices, Gauss points, far wake): the second sum's target
-    tree is the first sum's source tree.
+    tree is the first sum's source tree. The points are kept as a copy, so an
+    array changed in place since is not taken for the same points.
     """
-    if _last_tree:
-        ref, ls, tree = _last_tree
+    for ref, ls, tree in reversed(_recent_trees):
         if ls == leaf_size and ref.shape == x.shape and np.array_equal(ref, x):
             return tree
     tree = _Tree(x, leaf_size)
-    _last_tree[:] = [x, leaf_size, tree]
+    _recent_trees.append((np.array(x, copy=True), leaf_size, tree))
+    del _recent_trees[:-_TREES_KEPT]
     return tree
 
 
