@@ -1442,11 +1442,11 @@ def _geometry(tr):
 
 @nb.njit(cache=True)
 def _target_cost(x, cx, cy, R, out):
-    # the model of Panels.target_cost, 1 + 23 max(0, 1 - s/R)^2 with s clipped at -R
+    # the model of Panels.target_cost, 1 + 23 max(0, 1 - s/R)^2, s clipped at 0
     for i in range(x.shape[0]):
         dx = x[i, 0] - cx
         dy = x[i, 1] - cy
-        # sqrt, not hypot: a fifth of the time, and the model needs no overflow guard
+        # sqrt, not hypot: less than half the time, and the model needs no overflow guard
         c = min(max(1.0 - (math.sqrt(dx * dx + dy * dy) - R) / R, 0.0), 1.0)
         out[i] = 1.0 + 23.0 * c * c
 
