@@ -101,11 +101,7 @@ def worker(args) -> int:
     from sphvortex.core.parallel import world
 
     comm = world()
-    ns = argparse.Namespace(re=140.0, resolution=300, dt=0.05, cache=args.cache)
-    model, dt, t, step = bvm.state_with(ns, min(args.n, args.max_run))
-    bvm.add_wake(model, args.n)
-    model.comm = comm
-    comm.barrier()
+    model, dt, t, step = bvm.ranked_state(args.cache, args.n, args.max_run, comm)
     row = bvm.time_steps(model, dt, t, step, args.steps)
     row["bytes_per_step"] = getattr(comm, "bytes_received", 0) / (args.steps + 1)
     st = model.state

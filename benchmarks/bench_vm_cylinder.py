@@ -114,6 +114,20 @@ def state_with(args, n: int):
     return model, dt, t, step
 
 
+def ranked_state(cache: str, n: int, max_run: int, comm):
+    """The Re = 140 cylinder of the MPI benchmarks (300 panels, Δt = 0.05) at ``n`` vortices.
+
+    Run up to ``max_run`` vortices (cached), the rest a synthetic wake, the
+    model on ``comm``; every rank returns together. Returns ``model, dt, t, step``.
+    """
+    ns = argparse.Namespace(re=140.0, resolution=300, dt=0.05, cache=cache)
+    model, dt, t, step = state_with(ns, min(n, max_run))
+    add_wake(model, n)
+    model.comm = comm
+    comm.barrier()
+    return model, dt, t, step
+
+
 def add_wake(model, n: int) -> None:
     """Append a Karman street of lattice vortices until the model holds ``n``."""
     st = model.state

@@ -112,11 +112,7 @@ def main(argv=None) -> int:
             owner = getattr(owner, part)
         timers.wrap(owner, name, path)
     comm = world()
-    ns = argparse.Namespace(re=140.0, resolution=300, dt=0.05, cache=args.cache)
-    model, dt, t, step = bvm.state_with(ns, min(args.n, args.max_run))
-    bvm.add_wake(model, args.n)
-    model.comm = comm
-    comm.barrier()
+    model, dt, t, step = bvm.ranked_state(args.cache, args.n, args.max_run, comm)
     model.step(t, dt, step)  # warm-up: JIT caches, LU factorisation, lattices
     t, step = t + dt, step + 1
     timers.on = True

@@ -554,7 +554,7 @@ def _interaction_lists(tt: _Tree, st: _Tree, theta: float, rc: float, comm=None)
         t_lo, t_hi = int(tt.level_ptr[lev]), int(tt.level_ptr[lev + 1])
         p_lo = int(tt.level_ptr[lev - 1]) if lev > 0 else 0
         if split and t_hi - t_lo >= _SUBTREE_NODES and len(cand_idx) >= _SUBTREE_CANDIDATES:
-            levels += _subtree_lists(tt, st, theta, rc, comm, lev, p_lo, cand_ptr, cand_idx)
+            levels.append(_subtree_lists(tt, st, theta, rc, comm, lev, p_lo, cand_ptr, cand_idx))
             break
         counts, (mi, pi, pn, ai) = _sort_level(tt, st, theta, rc, t_lo, t_hi, p_lo, cand_ptr,
                                                cand_idx)  # fmt: skip
@@ -618,7 +618,7 @@ def _subtree_lists(tt, st, theta, rc, comm, lev0, p_lo, cand_ptr, cand_idx):
     p2p = np.empty(int(q.sum()), np.int64)
     near = np.empty(int(q.sum()), np.bool_)
     _place_lists(flat, rows, m, q, ids, counts, _ptr(per_m), _ptr(per_q), m2l, p2p, near)
-    return [(per_m, m2l, per_q, p2p, near)]
+    return per_m, m2l, per_q, p2p, near
 
 
 @nb.njit(cache=True)
