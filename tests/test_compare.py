@@ -8,7 +8,7 @@ import sphvortex as sv
 from sphvortex.cli import main
 
 _VM = ("--resolution", "32", "--re", "140", "--dt", "0.05", "--tf", "0.3", "--output-dt", "0.1")
-_SPH = ("--method", "sph", "--resolution", "6", "--upstream", "2", "--downstream", "3",
+_SPH = ("--method", "sph", "--resolution", "8", "--upstream", "2", "--downstream", "3",
         "--width", "4", "--tf", "0.2", "--output-dt", "0.1")  # fmt: skip
 
 
@@ -36,7 +36,7 @@ def test_compare_writes_the_figures_and_the_table(runs):
         d = sv.RunDir(run).diagnostics()
         assert f" {int(d['n_particles'][-1])} " in rows["particles at the end"]
         assert f" {int(d['step'][-1])} " in rows["steps"]
-    assert "32 panels" in rows["resolution"] and "D/dx = 6" in rows["resolution"]
+    assert "32 panels" in rows["resolution"] and "D/dx = 8" in rows["resolution"]
     assert "0.1802" in rows["St"]  # Williamson's fit at Re = 140
 
 

@@ -90,14 +90,14 @@ def test_startup_pressure_drag_is_the_added_mass_force():
 def test_background_pressure_share_of_the_loads():
     # at rest the pressure is p0 everywhere: the whole pressure drag is the background
     # pressure's discrete (non-vanishing) integral, and the gauge pressure gives none
-    cfg = resolve(CASE, {}, {"method": "sph", "threads": 1, "resolution": 5, "p0": 1.0})
+    cfg = resolve(CASE, {}, {"method": "sph", "threads": 1, "resolution": 8, "p0": 1.0})
     model = CASE.build(cfg)
     d = model.loads(0.0)
     assert d["cd_pressure"] != 0.0
     assert d["cd_background"] == pytest.approx(d["cd_pressure"], abs=1e-12)
     assert d["cl_background"] == pytest.approx(d["cl_pressure"], abs=1e-12)
     # without a background pressure the column is zero
-    model = CASE.build(resolve(CASE, {}, {"method": "sph", "threads": 1, "resolution": 5,
+    model = CASE.build(resolve(CASE, {}, {"method": "sph", "threads": 1, "resolution": 8,
                                           "p0": 0.0}))  # fmt: skip
     assert model.loads(0.0)["cd_background"] == 0.0
 
@@ -127,7 +127,7 @@ def test_summary_reports_the_gauge_pressure_drag():
 def test_short_run_writes_vorticity_streakline_and_wake(tmp_path):
     out = tmp_path / "cyl"
     argv = ["run", "cylinder", "--method", "sph", "-q", "-d", str(out), "--tf", "0.4",
-            "--output-dt", "0.2", "--resolution", "6", "--upstream", "2", "--downstream", "3",
+            "--output-dt", "0.2", "--resolution", "8", "--upstream", "2", "--downstream", "3",
             "--width", "4", "--threads", "1"]  # fmt: skip
     assert main(argv) == 0
     run = sv.RunDir(out)
@@ -146,3 +146,28 @@ def test_short_run_writes_vorticity_streakline_and_wake(tmp_path):
     for name in ("wake.png", "forces.png"):
         assert (out / "plots" / name).stat().st_size > 1000
     assert (out / "wake.csv").read_text().startswith("t,separation_upper_deg")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("res", [15, 20])
+def test_symmetric_phase_loads_against_the_vortex_method(tmp_path, res):
+    # the SPH-bodies issue's target: over t in [6, 15] after the 2 D/U smooth start, while
+    # the wake is symmetric, SPH's mean Cd within 3 % of the vortex method's (300 panels,
+    # dt = 0.05, same start, no kick) and its pressure and friction parts within 5 %.
+    # Not reached yet (docs/validation.md, "SPH past curved bodies"): this test fails.
+    vm = sv.run("cylinder", tmp_path / "vm", post=False, method="vm", re=140.0, resolution=300,
+                dt=0.05, start="smooth", start_time=2.0, kick=0.0, tf=15.0)  # fmt: skip
+    sph = sv.run("cylinder", tmp_path / "sph", post=False, method="sph", re=140.0,
+                 resolution=res, tf=15.0)  # fmt: skip
+
+    def means(run):
+        d = run.diagnostics()
+        t = np.asarray(d["t"])
+        sel = (t >= 6.0) & (t <= 15.0)
+        keys = ("cd", "cd_pressure", "cd_friction")
+        return {k: float(np.mean(np.asarray(d[k])[sel])) for k in keys}
+
+    a, b = means(sph), means(vm)
+    assert a["cd"] == pytest.approx(b["cd"], rel=0.03)
+    assert a["cd_pressure"] == pytest.approx(b["cd_pressure"], rel=0.05)
+    assert a["cd_friction"] == pytest.approx(b["cd_friction"], rel=0.05)

@@ -36,7 +36,7 @@ def test_taylor_green_velocity_and_vorticity_on_a_grid():
 def test_convert_grid_of_an_sph_cylinder_run(tmp_path):
     out = tmp_path / "c"
     argv = ["run", "cylinder", "--method", "sph", "-q", "-d", str(out), "--max-steps", "2",
-            "--resolution", "6", "--upstream", "2", "--downstream", "3", "--width", "4",
+            "--resolution", "8", "--upstream", "2", "--downstream", "3", "--width", "4",
             "--threads", "1"]  # fmt: skip
     assert main(argv) == 0
     assert main(["convert", str(out), "--to", "vtk", "--grid=-1.5,2.5,-1.5,1.5,41,31"]) == 0

@@ -290,8 +290,27 @@ def test_bad_walls_are_config_errors():
         Wall(Circle([0, 0], 1.0), surface_velocity=(1.0, 2.0, 3.0))
     assert info.value.parameter == "surface_velocity"
     with pytest.raises(ConfigError) as info:
-        _tank(walls=[Wall(Circle([0.5, 0.5], 0.2), name="a")])  # fluid inside the solid
+        _tank(walls=[Wall(Circle([0.5, 0.5], 0.3), name="a")])  # fluid inside the solid
     assert info.value.parameter == "walls"
     two = [Wall(Rectangle([0, 0], [1, 1.3]), solid="outside", name="x")] * 2
     with pytest.raises(ConfigError, match="distinct"):
         _tank(walls=two)
+
+
+def test_shift_correction_carries_a_linear_shear_exactly_up_to_the_walls():
+    # u = (g y, 0) between a wall at rest (y = 0) and one sliding at g (y = 1): the ghosts'
+    # no-slip velocities continue the line, so the MLS gradient is exact everywhere and a
+    # particle shifted by dr gets u = g (y + dr_y) to round-off, first rows included
+    g = 0.7
+    model = _channel(u=lambda x: np.column_stack([g * x[:, 1], 0.0 * x[:, 1]]), top=(g, 0.0),
+                     scheme="delta-plus", shift_correction=True)  # fmt: skip
+    x = model.state["x"].copy()
+    dr = np.random.default_rng(5).uniform(-0.05, 0.05, x.shape) * model.dx
+    model._carry_with_shift(0.0, dr)
+    np.testing.assert_allclose(model.state["u"][:, 0], g * (x[:, 1] + dr[:, 1]), atol=1e-12)
+    np.testing.assert_allclose(model.state["u"][:, 1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(model.state["rho"], model.eos.rho0, atol=1e-12)
+    # off by default, and refused by a scheme without shifting
+    assert schemes["delta-plus"].parameters["shift_correction"] is False
+    with pytest.raises(ConfigError):
+        _channel(scheme="delta", shift_correction=True)

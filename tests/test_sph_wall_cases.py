@@ -185,14 +185,16 @@ def test_smooth_acceleration_law_integrates_consistently():
 
 
 def test_moving_cylinder_force_is_the_confined_added_mass(tmp_path):
-    # measured (docs/validation.md): impulse route 0.966 / 1.005 / 0.999 of the potential
-    # value C_a = 1.2028 at R/dx = 4 / 8 / 16, instantaneous force 0.947 / 1.001 / 1.022
-    # (the start-up's sound waves ride on it); R/dx = 8 here
+    # measured (docs/validation.md), body-fitted ghosts and packed fluid: impulse route
+    # 0.942 / 0.992 / 0.990 of the potential value C_a = 1.2028 at R/dx = 4 / 8 / 16,
+    # instantaneous force 0.925 / 0.990 / 1.017 (the start-up's sound waves ride on it);
+    # lattice ghosts gave 0.966 / 1.005 / 0.999 and 0.947 / 1.001 / 1.022. R/dx = 8 here,
+    # against the case's 3 % (the moving-body issue's bound)
     from sphvortex.cases.sph_bodies import MovingCylinder
 
     case = MovingCylinder()
     figs, _ = _figures(case, tmp_path, nr=8)
-    assert figs["added_mass_ratio_impulse"].value == pytest.approx(1.0, abs=0.015)
+    assert figs["added_mass_ratio_impulse"].value == pytest.approx(1.0, abs=case.tol)
     assert figs["added_mass_ratio"].value == pytest.approx(1.0, abs=0.03)
     assert figs["added_mass_ratio_pressure"].value == pytest.approx(1.0, abs=0.03)
     # free-slip: the viscous part of (3-9) stays negligible

@@ -7,6 +7,7 @@ Usage::
     python validation/validate.py vm                    # the vortex method (about 2 h)
     python validation/validate.py sph                   # SPH (about 1 h)
     python validation/validate.py cylinder              # Section 4 (hours: chain it)
+    python validation/validate.py sph-bodies            # curved walls (about 1 h)
 
 Each entry below is one ``sphvortex run`` command line; the script runs it,
 then prints the command, the wall time and the case's figures of merit
@@ -61,6 +62,7 @@ RUNS = {
         "cavity --nx 30",
         "cavity --re 1000 --nx 60 --tf 40 --output-dt 5",
         "moving-cylinder --nr 16",
+        "spin-up --resolution 40",
         "sph-channel-flow --nx 40",
         "sph-channel-flow --nx 20 --acoustics reflecting",
         "sph-acoustic-pulse --direction downstream",
@@ -68,6 +70,26 @@ RUNS = {
         "sph-acoustic-pulse --direction downstream --acoustics reflecting",
         "sph-acoustic-pulse --direction upstream --acoustics reflecting",
         "sph-packing",
+    ],
+    # SPH past curved bodies (body-fitted ghosts, packed fluid): the symmetric phase of the
+    # Re = 140 cylinder, t in [6, 15], against the vortex method's (mpiexec -n 2 for the
+    # VM run halves its 3 min); then validation/sph_body_experiments.py on the run
+    # directories prints the table of docs/validation.md
+    "sph-bodies": [
+        "cylinder --method vm --re 140 --resolution 300 --dt 0.05 --start smooth "
+        "--start-time 2 --kick 0 --tf 15",
+        "cylinder --method sph --re 140 --resolution 10 --tf 15",
+        "cylinder --method sph --re 140 --resolution 15 --tf 15",
+        "cylinder --method sph --re 140 --resolution 20 --tf 15",
+        "cylinder --method sph --re 140 --resolution 15 --tf 15 --ghosts lattice --fluid lattice",
+        "cylinder --method sph --re 140 --resolution 15 --tf 15 --scheme delta",
+        "spin-up --resolution 10",
+        "spin-up --resolution 20",
+        "spin-up --resolution 40",
+        "spin-up --resolution 20 --ghosts lattice",
+        "moving-cylinder --nr 4",
+        "moving-cylinder --nr 8",
+        "moving-cylinder --nr 16",
     ],
     # the cylinder study of Section 4 at Re = 140 (the VM about 40 min of one core; SPH
     # D/dx = 10, 15, 20 about 0.5, 1 and 3 h: chain the long ones with --restart latest,

@@ -47,8 +47,10 @@ from ..sph import Domain, Particles, schemes
 from ..sph.ghosts import Motion, Wall
 from ..sph.lattice import KINDS, fill
 from ..sph.loads import added_mass_coefficient
+from ..sph.packing import pack_near
 from .base import Case, Figure, cases
-from .sph_cases import _check_scheme, _wall_scheme_names
+from .sph_cases import _check_scheme, _scheme_names, _wall_scheme_names
+from .wall_quality import wall_figures
 
 __all__ = ["MovingCylinder", "smooth_acceleration"]
 
@@ -111,6 +113,8 @@ class MovingCylinder(Case):
     defaults = {"tf": 0.5, "cfl": 1.5, "output_dt": 0.05}
     smoke_args = ("--nr", "4", "--tf", "0.1")
     R = 0.25
+    #: width of the packed zone around the body
+    PACK_WIDTH = 0.3
     a0 = 1.0
     rho0 = 1.0
     tank = ((-1.0, -0.75), (1.0, 0.75))
@@ -128,7 +132,10 @@ class MovingCylinder(Case):
         box = Rectangle(list(lo), list(hi))
         cyl = Circle([0.0, 0.0], R)
         lat = fill(box, dx, bodies=(cyl,), kind=cfg["lattice"])
-        fluid = Particles(lat.x, lat.volume)
+        # packed against the body's ghost rings (Colagrossi et al. 2012) within
+        # PACK_WIDTH of the wall (2.5 kernel supports at least), clipped to the tank
+        x = pack_near(lat.x, [cyl], dx, max(self.PACK_WIDTH, 10.0 * dx), region=box)[0]
+        fluid = Particles(x, lat.volume)
         walls = [
             Wall(box, solid="outside", slip=cfg["slip"], name="tank", loads=False),
             Wall(
@@ -211,4 +218,120 @@ class MovingCylinder(Case):
             for fig in figs:
                 fig.source += "; no-slip: the boundary layer's drag adds to it, not validated"
                 fig.tolerance = math.inf
-        return figs
+        R = self.R
+        return figs + wall_figures(
+            run, Circle([0.0, 0.0], R), 1, R / run.config["nr"],
+            layer_area=lambda d: math.pi * (R * R - max(R - d, 0.0) ** 2), prefix="cylinder_",
+        )  # fmt: skip
+
+
+@cases.register()
+class SpinUp(Case):
+    r"""A cylinder spun up inside a fixed concentric one: the wall friction (3-9) on a curved wall.
+
+    ``spin-up``
+        Fluid at rest between the radii :math:`R_1 = 0.5` (:math:`D = 1`) and
+        :math:`R_2 = 1.5`; from :math:`t = 0` the inner cylinder turns at
+        :math:`\Omega(t) = \Omega\sin^2(\pi t/2T)` (:math:`T = 0.1`), then
+        :math:`\Omega = 2` (wall speed :math:`U = 1`). Both walls are no-slip
+        by body-fitted ghosts (the inner one moving with the rotation), the
+        fluid is packed against them. The flow stays azimuthal and the
+        moment on the inner cylinder has the reference
+        :func:`~sphvortex.sph.loads.spin_up_moment` (the radial diffusion
+        equation, Crank–Nicolson to 2e-5). With :math:`\nu = 1/140`
+        (``--re`` :math:`UD/\nu`) the Stokes layer :math:`\sqrt{\nu t}`
+        grows over :math:`t \in [0.5, 2]` from 0.6 to 1.2 :math:`\Delta x`
+        at :math:`D/\Delta x = 10`, the boundary layer of the Re = 140
+        cylinder: the figure is the mean of the SPH moment (3-9) (the
+        fluid's momentum exchange with the ghosts) over the reference there,
+        within the 5 % the SPH-bodies issue asks of the cylinder's friction.
+    """
+
+    name = "spin-up"
+    description = (
+        "Cylinder spun up inside a fixed concentric one, body-fitted ghosts (SPH): the wall "
+        "friction moment (3-9) against the radial diffusion equation's."
+    )
+    runtime = "~10 s at D/dx = 10, ~1 min at 40 (2 threads)"
+    time_unit = "D/U (U = Omega R1 the wall speed)"
+    methods = ("sph",)
+    # delta-plus first, as for the cylinder: without shifting the moment carries the
+    # start-up's pressure noise (+-30 % at D/dx = 10)
+    schemes = {"sph": _scheme_names}
+    params = (
+        Param("resolution", 20, "D/dx of the inner cylinder", int, low=8, high=400),
+        Param("re", 140.0, "U D / nu", float, 1.0, 1e6),
+        Param("c0", 10.0, "speed of sound [U]", float, 1.0, 1e4),
+        Param("ghosts", "fitted", "ghost layout of both walls", str,
+              choices=("fitted", "lattice")),
+    )  # fmt: skip
+    defaults = {"tf": 2.0, "dt": None, "cfl": 1.0, "output_dt": 0.5}
+    smoke_args = ("--resolution", "8", "--tf", "0.05")
+    R1, R2, OMEGA, RAMP = 0.5, 1.5, 2.0, 0.1
+    #: the SPH-bodies issue's bound on the friction part
+    tol = 0.05
+    window = (0.5, 2.0)
+
+    def validate(self, cfg):
+        _check_scheme(cfg)
+
+    def omega(self, t):
+        """:math:`\\Omega(t)`."""
+        T = self.RAMP
+        return self.OMEGA * math.sin(0.5 * math.pi * t / T) ** 2 if t < T else self.OMEGA
+
+    def motion(self) -> Motion:
+        W, T = self.OMEGA, self.RAMP
+
+        def angle(t):
+            if t < T:
+                return W * (0.5 * t - T * math.sin(math.pi * t / T) / (2.0 * math.pi))
+            return W * (0.5 * T + (t - T))
+
+        def alpha(t):
+            return W * 0.5 * math.pi / T * math.sin(math.pi * t / T) if t < T else 0.0
+
+        return Motion(angle=angle, omega=self.omega, alpha=alpha, centre=(0.0, 0.0))
+
+    def build(self, cfg):
+        scheme = _check_scheme(cfg)
+        dx = 2.0 * self.R1 / cfg["resolution"]
+        inner, outer = Circle([0.0, 0.0], self.R1), Circle([0.0, 0.0], self.R2)
+        lat = fill(outer, dx, bodies=(inner,))
+        x = lat.x
+        if cfg["ghosts"] == "fitted":
+            # the whole gap is the zone; its rim of one support at the outer wall is held
+            x = pack_near(x, [inner], dx, self.R2 - self.R1, region=outer)[0]
+        walls = [
+            Wall(outer, solid="outside", name="outer", ghosts=cfg["ghosts"], loads=False),
+            Wall(inner, motion=self.motion(), name="inner", ghosts=cfg["ghosts"]),
+        ]
+        return schemes.get(scheme, "scheme")(
+            Particles(x, dx * dx), Domain([-2.5, -2.5], [2.5, 2.5]), cfg["integrator"],
+            walls=walls, ghost_lattice=("square", dx, (-self.R2, -self.R2)),
+            c0=float(cfg["c0"]), nu=2.0 * self.R1 * self.OMEGA * self.R1 / cfg["re"], p0=1.0,
+        )  # fmt: skip
+
+    def summary(self, run):
+        from ..sph.loads import spin_up_moment
+
+        cfg = run.config
+        d = run.diagnostics()
+        t = np.asarray(d["t"], dtype=np.float64)
+        nu = 2.0 * self.R1 * self.OMEGA * self.R1 / cfg["re"]
+        sel = (t >= self.window[0]) & (t <= self.window[1]) & (t > 0.0)
+        src = (
+            f"radial diffusion equation (sphvortex.sph.loads.spin_up_moment); mean of the "
+            f"ratio over t in [{self.window[0]:g}, {self.window[1]:g}]"
+        )
+        if not sel.any():
+            return [Figure("moment_ratio", math.nan, math.nan, math.nan,
+                           source="unchecked: the run ends before the window; " + src)]  # fmt: skip
+        ref = spin_up_moment(t[sel], self.R1, self.R2, nu, self.omega)
+        ratio = float(np.mean(np.asarray(d["inner_moment"])[sel] / ref))
+        R = self.R1
+        walls = wall_figures(
+            run, Circle([0.0, 0.0], R), 1, 2.0 * R / cfg["resolution"],
+            layer_area=lambda dd: math.pi * (R * R - max(R - dd, 0.0) ** 2), prefix="inner_",
+        )  # fmt: skip
+        return [Figure("moment_ratio", ratio, 1.0, self.tol, source=src), *walls]

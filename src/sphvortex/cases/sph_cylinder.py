@@ -42,8 +42,25 @@ from ..sph import Domain, Particles, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import fill
 from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
+from ..sph.packing import pack_near
 
-__all__ = ["SPHCylinderLayout", "axis_profile", "binned_field", "ramp_speed", "wall_profile"]
+__all__ = [
+    "BODY_WALL",
+    "PACK_WIDTH",
+    "SPHCylinderLayout",
+    "axis_profile",
+    "binned_field",
+    "ramp_speed",
+    "wall_profile",
+]
+
+#: Width of the zone around the body whose fluid is packed [D]: the lattice
+#: is disturbed only within a few kernel supports of the wall (3 at D/dx = 10),
+#: and the held rim of one support meets the lattice outside without a seam.
+PACK_WIDTH = 1.0
+
+#: Index of the cylinder among the model's walls (bottom, top, cylinder).
+BODY_WALL = 2
 
 
 def ramp_speed(U: float, ramp: float):
@@ -90,8 +107,17 @@ class SPHCylinderLayout:
         area = (self.x1 - self.x0) * (self.y1 - self.y0) - 0.25 * math.pi * self.D**2
         return int(area / self.dx**2)
 
-    def model(self, scheme, integrator, re, mach, ramp, p0, acoustics="non-reflecting", **extra):
-        """The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`)."""
+    def model(
+        self, scheme, integrator, re, mach, ramp, p0, acoustics="non-reflecting",
+        ghosts="fitted", fluid="packed", **extra,
+    ):  # fmt: skip
+        """The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`).
+
+        ``ghosts`` is the cylinder wall's ghost layout (:class:`~sphvortex.sph.ghosts.Wall`);
+        ``fluid="packed"`` packs the fluid within :data:`PACK_WIDTH` of the body
+        against its ghost rings (:func:`~sphvortex.sph.packing.pack_near`),
+        ``"lattice"`` leaves the lattice cut around it.
+        """
         if scheme not in schemes:
             raise ConfigError(
                 "scheme", f"got {scheme!r}; allowed for method 'sph': {', '.join(sorted(schemes))}"
@@ -100,10 +126,17 @@ class SPHCylinderLayout:
         x0, x1, y0, y1 = self.x0, self.x1, self.y0, self.y1
         cyl = Circle([0.0, 0.0], 0.5 * D)
         lat = fill(Rectangle([x0, y0], [x1, y1]), dx, bodies=(cyl,))
+        xf = lat.x
+        self.packing = None
+        if fluid == "packed":
+            # at least 2.5 kernel supports (r_c = 4 dx) at coarse resolutions
+            xf, self.packing = pack_near(xf, [cyl], dx, max(PACK_WIDTH * D, 10.0 * dx))
+        elif fluid != "lattice":
+            raise ConfigError("fluid", f"got {fluid!r}; allowed: one of packed, lattice")
         # creation ids upstream first: the oldest particles are those that meet the body
         # first, and they draw the streakline
-        order = np.lexsort((lat.x[:, 1], lat.x[:, 0]))
-        fluid = Particles(lat.x[order], lat.volume, u=(0.0, 0.0), p=p0 * U * U)
+        order = np.lexsort((xf[:, 1], xf[:, 0]))
+        fluid = Particles(xf[order], lat.volume, u=(0.0, 0.0), p=p0 * U * U)
         speed, rate = ramp_speed(U, ramp)
         span = y1 - y0
         pad = 8.0 * dx
@@ -112,7 +145,7 @@ class SPHCylinderLayout:
                  name="bottom", loads=False),
             Wall(Rectangle([x0 - pad - span, y1], [x1 + pad + span, y1 + span]), slip="free-slip",
                  name="top", loads=False),
-            Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D),
+            Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D, ghosts=ghosts),
         ]  # fmt: skip
         nr = acoustics == "non-reflecting"
         bounds = [

@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 from ..config import Param
+from ..core.geometry import Circle
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
 from .base import Case, Figure, cases
@@ -791,6 +792,14 @@ class Cylinder(CylinderFlow):
         Param("p0", 1.0, "sph: background pressure of (3-1) [ρU²]", float, 0.0, 1e4),
         Param("acoustics", "non-reflecting", "sph: open boundaries non-reflecting (Lastiwka "
               "et al. 2009) or reflecting", str, choices=("non-reflecting", "reflecting")),
+        Param("ghosts", "fitted", "sph: the cylinder's ghosts on rings parallel to the wall "
+              "(fitted) or on the lattice's cells inside it (lattice: a staircase)", str,
+              choices=("fitted", "lattice")),
+        Param("fluid", "packed", "sph: fluid within 1 D of the body packed against its ghosts "
+              "(Colagrossi et al. 2012) or left on the lattice", str,
+              choices=("packed", "lattice")),
+        Param("shift_correction", False, "sph, delta-plus: carry u and rho along with the "
+              "particle shift to first order (MLS gradients)", bool),
         Param("streak_fraction", 0.16, "sph: share of the oldest particles drawn as the "
               "streakline (the paper: 0.7 of 4.4 million)", float, 0.0, 1.0, low_open=True),
     )  # fmt: skip
@@ -798,15 +807,15 @@ class Cylinder(CylinderFlow):
         "vm": ("kick_mode", "kick", "kick_start", "kick_duration", "core", "core_ratio",
                "diffusion", "diffusion_every", "drop_tol", "grid_h", "band_spacing",
                "max_particles", "wake_cut", "far_wake", "far_cell", "fmm_tol", "probes"),
-        "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics",
-                "streak_fraction"),
+        "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics", "ghosts",
+                "fluid", "shift_correction", "streak_fraction"),
     }  # fmt: skip
     # the validated setting of docs/validation.md: 10 periods of developed shedding by
     # t = 100, the wake kept over 10 D behind the body
     defaults = {"tf": 100.0, "dt": 0.05, "cfl": 1.0, "output_dt": 10.0, "checkpoint_dt": 5.0}
     smoke_args = ("--resolution", "48", "--re", "100", "--dt", "0.05")
     smoke_args_by_method = {
-        "sph": ("--resolution", "6", "--upstream", "2", "--downstream", "3", "--width", "4")
+        "sph": ("--resolution", "8", "--upstream", "2", "--downstream", "3", "--width", "4")
     }
 
     def resolution(self, cfg) -> int:
@@ -830,6 +839,11 @@ class Cylinder(CylinderFlow):
                 "start", "got 'impulsive'; allowed with --method sph: smooth (the sound waves "
                 "of an impulsive start are of order rho0 c0 U)"
             )  # fmt: skip
+        elif self.resolution(cfg) < 8:
+            raise ConfigError(
+                "resolution", f"got {self.resolution(cfg)}; allowed with --method sph: D/dx >= 8 "
+                "(the body's ghosts need it 7 dx thick)"
+            )  # fmt: skip
 
     def sph_layout(self, cfg):
         from .sph_cylinder import SPHCylinderLayout
@@ -842,7 +856,9 @@ class Cylinder(CylinderFlow):
         if cfg["method"] == "sph":
             return self.sph_layout(cfg).model(
                 cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
-                cfg["p0"], acoustics=cfg["acoustics"],
+                cfg["p0"], acoustics=cfg["acoustics"], ghosts=cfg["ghosts"], fluid=cfg["fluid"],
+                # passed only when asked: the schemes without shifting do not know it
+                **({"shift_correction": True} if cfg["shift_correction"] else {}),
             )  # fmt: skip
         rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
         return self.build_vm(
@@ -1034,7 +1050,21 @@ class Cylinder(CylinderFlow):
                 Figure("cd_mean_gauge", cd_gauge, ref["cd_mean"], 0.08, True,
                        "2D simulations (Liu et al. 1998); mean of cd - cd_background")
             )  # fmt: skip
+        if cfg.get("method") == "sph":
+            out.extend(self._sph_wall_figures(run))
         return out
+
+    def _sph_wall_figures(self, run) -> list[Figure]:
+        """Wall-quality figures of the cylinder's ghosts and packed fluid (t = 0 snapshot)."""
+        from .sph_cylinder import BODY_WALL
+        from .wall_quality import wall_figures
+
+        R = 0.5 * self.D
+        lay = self.sph_layout(self.config_of(run))
+        return wall_figures(
+            run, Circle([0.0, 0.0], R), BODY_WALL, lay.dx,
+            layer_area=lambda d: math.pi * (R * R - max(R - d, 0.0) ** 2),
+        )  # fmt: skip
 
 
 # ---- two cylinders ----------------------------------------------------------------------

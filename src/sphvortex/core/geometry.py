@@ -1,7 +1,7 @@
 r"""Two-dimensional body and region descriptions shared by SPH and the vortex method.
 
-A :class:`Body` is a closed curve: a :class:`Circle`, a :class:`Rectangle`,
-a :class:`Polygon`, or a polygon read from a CSV file of contour points
+A :class:`Body` is a closed curve: a :class:`Circle`, an :class:`Ellipse`,
+a :class:`Rectangle`, a :class:`Polygon`, or a polygon read from a CSV file of contour points
 (:meth:`Polygon.from_csv`). Every body answers the same queries, vectorised
 over points ``x`` of shape ``(N, 2)``:
 
@@ -39,6 +39,7 @@ __all__ = [
     "Body",
     "Circle",
     "Contour",
+    "Ellipse",
     "Polygon",
     "Rectangle",
     "geometry_from_config",
@@ -156,6 +157,15 @@ class Body:
         """Lower and upper corners of the bounding box."""
         raise NotImplementedError
 
+    @property
+    def min_curvature_radius(self) -> float:
+        """Smallest radius of curvature of the smooth parts of the contour.
+
+        ``inf`` for a contour of straight pieces (a polygon, whose corners
+        are corners, not tight curves).
+        """
+        return math.inf
+
     @staticmethod
     def _check_ds(ds):
         ds = float(ds)
@@ -218,6 +228,195 @@ class Circle(Body):
     @property
     def bounds(self):
         return self.center - self.radius, self.center + self.radius
+
+    @property
+    def min_curvature_radius(self):
+        return self.radius
+
+
+@nb.njit(cache=True)
+def _ellipse_root(r0, z0, z1, g):
+    # bisection for s with (r0 z0/(s + r0))^2 + (z1/(s + 1))^2 = 1 (Eberly 2013,
+    # "Distance from a point to an ellipse"): robust for every point, including
+    # those near the evolute where Newton's method on the angle stalls
+    n0 = r0 * z0
+    s0 = z1 - 1.0
+    s1 = 0.0 if g < 0.0 else math.hypot(n0, z1) - 1.0
+    s = 0.0
+    for _ in range(160):
+        s = 0.5 * (s0 + s1)
+        if s == s0 or s == s1:
+            break
+        a = n0 / (s + r0)
+        b = z1 / (s + 1.0)
+        gs = a * a + b * b - 1.0
+        if gs > 0.0:
+            s0 = s
+        elif gs < 0.0:
+            s1 = s
+        else:
+            break
+    return s
+
+
+@nb.njit(cache=True, parallel=True)
+def _ellipse_query(e0, e1, y, dist, near, normal):
+    # e0 >= e1 > 0 the semi-axes along the local x and y; y in the local frame
+    for p in nb.prange(y.shape[0]):
+        sx = 1.0 if y[p, 0] >= 0.0 else -1.0
+        sy = 1.0 if y[p, 1] >= 0.0 else -1.0
+        y0 = abs(y[p, 0])
+        y1 = abs(y[p, 1])
+        if y1 > 0.0:
+            if y0 > 0.0:
+                z0 = y0 / e0
+                z1 = y1 / e1
+                g = z0 * z0 + z1 * z1 - 1.0
+                if g != 0.0:
+                    r0 = (e0 / e1) ** 2
+                    s = _ellipse_root(r0, z0, z1, g)
+                    x0 = r0 * y0 / (s + r0)
+                    x1 = y1 / (s + 1.0)
+                else:
+                    x0, x1 = y0, y1
+            else:
+                x0, x1 = 0.0, e1
+        else:
+            num = e0 * y0
+            den = e0 * e0 - e1 * e1
+            if num < den:
+                q = num / den
+                x0 = e0 * q
+                x1 = e1 * math.sqrt(max(1.0 - q * q, 0.0))
+            else:
+                x0, x1 = e0, 0.0
+        inside = (y0 / e0) ** 2 + (y1 / e1) ** 2 < 1.0
+        d = math.hypot(x0 - y0, x1 - y1)
+        dist[p] = -d if inside else d
+        # outward normal: the gradient of x^2/e0^2 + y^2/e1^2 at the wall point
+        gx = x0 / (e0 * e0)
+        gy = x1 / (e1 * e1)
+        gn = math.hypot(gx, gy)
+        near[p, 0] = sx * x0
+        near[p, 1] = sy * x1
+        normal[p, 0] = sx * gx / gn
+        normal[p, 1] = sy * gy / gn
+
+
+class Ellipse(Body):
+    r"""Ellipse of centre :math:`c`, semi-axes :math:`a, b` and orientation :math:`\alpha`.
+
+    In the body frame (axis :math:`a` along :math:`x'` after a
+    counter-clockwise rotation by :math:`\alpha`) the contour is
+    :math:`x'^2/a^2 + y'^2/b^2 = 1`. The signed distance is exact: the
+    nearest contour point is the root of
+
+    .. math:: \Big(\frac{a\,y'_0}{t + a^2}\Big)^2
+              + \Big(\frac{b\,y'_1}{t + b^2}\Big)^2 = 1
+
+    found by bisection (Eberly 2013), robust for every point, inside or
+    outside, including those on the evolute. The curvature at the
+    parameter :math:`\theta` (:math:`x' = a\cos\theta`,
+    :math:`y' = b\sin\theta`) is
+
+    .. math:: \kappa(\theta) = \frac{ab}{(a^2\sin^2\theta + b^2\cos^2\theta)^{3/2}},
+
+    between :math:`\min(a,b)/\max(a,b)^2` and :math:`\max(a,b)/\min(a,b)^2`;
+    the perimeter is :math:`4\max(a,b)\,E(1 - \min(a,b)^2/\max(a,b)^2)`
+    (complete elliptic integral of the second kind).
+
+    Parameters
+    ----------
+    center : (float, float)
+    a, b : float
+        Semi-axes > 0 (along the rotated :math:`x'` and :math:`y'`).
+    angle : float
+        Counter-clockwise rotation :math:`\alpha` [rad].
+    """
+
+    kind = "ellipse"
+
+    def __init__(self, center, a: float, b: float, angle: float = 0.0):
+        c = np.asarray(center, dtype=np.float64).reshape(-1)
+        if c.shape != (2,) or not np.all(np.isfinite(c)):
+            raise ConfigError("center", f"need two finite coordinates, got {center!r}")
+        for name, v in (("a", a), ("b", b)):
+            v = float(v)
+            if not (v > 0.0 and math.isfinite(v)):
+                raise ConfigError(name, f"semi-axis must be finite and > 0, got {v}")
+        angle = float(angle)
+        if not math.isfinite(angle):
+            raise ConfigError("angle", f"must be finite, got {angle}")
+        self.center, self.a, self.b, self.angle = c, float(a), float(b), angle
+        # the query wants the longer semi-axis on the local x: turn by 90 degrees if not
+        self._swap = self.b > self.a
+        beta = angle + (0.5 * math.pi if self._swap else 0.0)
+        ca, sa = math.cos(beta), math.sin(beta)
+        self._rot = np.array([[ca, -sa], [sa, ca]])
+        self._e = (max(self.a, self.b), min(self.a, self.b))
+
+    def __repr__(self):
+        return (
+            f"Ellipse(center={self.center.tolist()}, a={self.a:g}, b={self.b:g}, "
+            f"angle={self.angle:g})"
+        )
+
+    def query(self, x):
+        x = _points(x)
+        y = np.ascontiguousarray((x - self.center) @ self._rot)
+        n = y.shape[0]
+        dist, near, normal = np.empty(n), np.empty((n, 2)), np.empty((n, 2))
+        _ellipse_query(self._e[0], self._e[1], y, dist, near, normal)
+        return dist, near @ self._rot.T + self.center, normal @ self._rot.T
+
+    def _arc_parameter(self, m: int):
+        # parameter angles of m points equispaced in arc length (via a fine table)
+        e0, e1 = self._e
+        th = np.linspace(0.0, 2.0 * math.pi, 64 * m + 1)
+        speed = np.hypot(e0 * np.sin(th), e1 * np.cos(th))
+        s = np.concatenate([[0.0], np.cumsum(0.5 * (speed[1:] + speed[:-1]) * np.diff(th))])
+        return np.interp(np.arange(m) * (s[-1] / m), s, th)
+
+    def discretize(self, ds):
+        ds = self._check_ds(ds)
+        m = max(8, math.ceil(self.perimeter / ds))
+        th = self._arc_parameter(m)
+        e0, e1 = self._e
+        local = np.column_stack([e0 * np.cos(th), e1 * np.sin(th)])
+        return Contour.from_vertices(local @ self._rot.T + self.center)
+
+    def curvature(self, x) -> np.ndarray:
+        r"""Curvature :math:`\kappa` at the contour points nearest to ``x``; shape (N,)."""
+        e0, e1 = self._e
+        _, xw, _ = self.query(x)
+        y = (xw - self.center) @ self._rot
+        # kappa = e0 e1 / (e0^2 sin^2 + e1^2 cos^2)^(3/2), with cos = y0/e0, sin = y1/e1
+        q = (e0 * y[:, 1] / e1) ** 2 + (e1 * y[:, 0] / e0) ** 2
+        return e0 * e1 / q**1.5
+
+    @property
+    def area(self):
+        return math.pi * self.a * self.b
+
+    @property
+    def perimeter(self):
+        from scipy.special import ellipe
+
+        e0, e1 = self._e
+        return float(4.0 * e0 * ellipe(1.0 - (e1 / e0) ** 2))
+
+    @property
+    def bounds(self):
+        ca, sa = math.cos(self.angle), math.sin(self.angle)
+        hx = math.hypot(self.a * ca, self.b * sa)
+        hy = math.hypot(self.a * sa, self.b * ca)
+        h = np.array([hx, hy])
+        return self.center - h, self.center + h
+
+    @property
+    def min_curvature_radius(self):
+        e0, e1 = self._e
+        return e1 * e1 / e0
 
 
 @nb.njit(cache=True, parallel=True)
@@ -477,7 +676,10 @@ class Rectangle(Polygon):
         return f"Rectangle(lower={lo}, upper={hi}, angle={self.angle:g})"
 
 
-_STRING_FORMS = "circle:X,Y,R | rectangle:X0,Y0,X1,Y1[,ANGLE] | polygon:X1,Y1,X2,Y2,... | csv:PATH"
+_STRING_FORMS = (
+    "circle:X,Y,R | ellipse:X,Y,A,B[,ANGLE] | rectangle:X0,Y0,X1,Y1[,ANGLE] | "
+    "polygon:X1,Y1,X2,Y2,... | csv:PATH"
+)
 
 
 def _numbers(text, parameter, what):
@@ -502,6 +704,12 @@ def _from_string(spec: str, parameter: str, base: Path | None) -> Body:
         if len(v) != 3:
             raise ConfigError(parameter, f"circle needs X,Y,R, got {len(v)} numbers")
         return _wrap_errors(lambda: Circle(v[:2], v[2]), parameter)
+    if kind == "ellipse":
+        if len(v) not in (4, 5):
+            raise ConfigError(parameter, f"ellipse needs X,Y,A,B[,ANGLE], got {len(v)} numbers")
+        return _wrap_errors(
+            lambda: Ellipse(v[:2], v[2], v[3], v[4] if len(v) == 5 else 0.0), parameter
+        )
     if kind == "rectangle":
         if len(v) not in (4, 5):
             raise ConfigError(parameter, f"rectangle needs X0,Y0,X1,Y1[,ANGLE], got {len(v)}")
@@ -527,6 +735,7 @@ def _from_table(spec: dict, parameter: str, base: Path | None) -> Body:
     kind = str(spec.pop("type", "")).lower()
     allowed = {
         "circle": {"center", "radius"},
+        "ellipse": {"center", "a", "b", "angle"},
         "rectangle": {"lower", "upper", "angle"},
         "polygon": {"vertices"},
         "csv": {"path"},
@@ -534,7 +743,8 @@ def _from_table(spec: dict, parameter: str, base: Path | None) -> Body:
     }
     if kind not in allowed:
         raise ConfigError(
-            parameter, f"unknown body type {kind!r}; allowed: circle, rectangle, polygon, csv"
+            parameter,
+            f"unknown body type {kind!r}; allowed: circle, ellipse, rectangle, polygon, csv",
         )
     unknown = set(spec) - allowed[kind]
     if unknown:
@@ -546,6 +756,11 @@ def _from_table(spec: dict, parameter: str, base: Path | None) -> Body:
     try:
         if kind == "circle":
             return _wrap_errors(lambda: Circle(spec["center"], spec["radius"]), parameter)
+        if kind == "ellipse":
+            return _wrap_errors(
+                lambda: Ellipse(spec["center"], spec["a"], spec["b"], spec.get("angle", 0.0)),
+                parameter,
+            )
         if kind == "rectangle":
             return _wrap_errors(
                 lambda: Rectangle(spec["lower"], spec["upper"], spec.get("angle", 0.0)), parameter
@@ -571,9 +786,10 @@ def geometry_from_config(spec, parameter: str = "body", base=None) -> list[Body]
     ----------
     spec : str, dict, Body, or a list of them
         A TOML table such as ``{type = "circle", center = [0, 0], radius = 0.5}``
-        (types ``circle``, ``rectangle`` with ``lower``/``upper``/``angle``,
+        (types ``circle``, ``ellipse`` with ``center``/``a``/``b``/``angle``,
+        ``rectangle`` with ``lower``/``upper``/``angle``,
         ``polygon`` with ``vertices``, ``csv`` with ``path``), or a string
-        ``circle:X,Y,R``, ``rectangle:X0,Y0,X1,Y1[,ANGLE]``,
+        ``circle:X,Y,R``, ``ellipse:X,Y,A,B[,ANGLE]``, ``rectangle:X0,Y0,X1,Y1[,ANGLE]``,
         ``polygon:X1,Y1,X2,Y2,...``, ``csv:PATH``. Several bodies: a list, or
         strings joined by ``;``.
     parameter : str

@@ -60,12 +60,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..core.geometry import Body
+from ..core.geometry import Body, Rectangle
 from ..core.neighbours import NeighbourList
 from ..errors import ConfigError, SimulationError
 from . import equations as eq
+from .body_layers import fitted_layer
 
-__all__ = ["COND_MAX", "GhostLayer", "Motion", "Wall"]
+__all__ = ["COND_MAX", "MIN_CURVATURE_RADIUS", "GhostLayer", "Motion", "Wall"]
 
 #: Largest condition number of the (h-scaled) MLS matrix still inverted. On a
 #: square lattice at eps/dx = 1.33 it is 2.0 with a full kernel support, 13 at
@@ -77,6 +78,12 @@ COND_MAX = 1.0e3
 _SIDES = ("inside", "outside")
 _SLIPS = ("no-slip", "free-slip")
 _VISC_NORMAL = ("kept", "reflected")
+_LAYOUTS = ("auto", "fitted", "lattice")
+
+#: Smallest radius of curvature of a curved wall, in fluid spacings, that the
+#: ghosts handle: below it the first ring (at depth dx/2) has a radius under
+#: dx/2 and the body's shape is no longer resolved by the particles.
+MIN_CURVATURE_RADIUS = 1.0
 
 
 def _zero_vec(t):
@@ -185,6 +192,14 @@ class Wall:
         docstring).
     loads : bool
         Whether the diagnostics carry this wall's loads (3-9).
+    ghosts : {"auto", "fitted", "lattice"}
+        Where the ghosts sit: ``"fitted"``, on rings parallel to the wall
+        with their own volumes (:mod:`sphvortex.sph.body_layers`);
+        ``"lattice"``, on the cells of the fluid's lattice inside the solid
+        (exact only for straight walls along lattice lines: a curved wall
+        gets a staircase); ``"auto"``, the lattice for an axis-aligned
+        rectangle (where the two coincide) and fitted rings for every other
+        body.
     """
 
     body: Body
@@ -197,6 +212,7 @@ class Wall:
     ref_length: float | None = None
     viscous_normal: str = "kept"
     loads: bool = True
+    ghosts: str = "auto"
     _surface: Callable | None = field(default=None, init=False, repr=False)
 
     def __post_init__(self):
@@ -206,6 +222,7 @@ class Wall:
             ("solid", self.solid, _SIDES),
             ("slip", self.slip, _SLIPS),
             ("viscous_normal", self.viscous_normal, _VISC_NORMAL),
+            ("ghosts", self.ghosts, _LAYOUTS),
         ):
             if v not in allowed:
                 raise ConfigError(pname, f"got {v!r}; allowed: one of {', '.join(allowed)}")
@@ -226,6 +243,20 @@ class Wall:
             if v is not None and not (float(v) > 0.0 and math.isfinite(float(v))):
                 raise ConfigError(pname, f"got {v!r}; allowed: a number > 0")
 
+    def ghost_layout(self) -> str:
+        """``"fitted"`` or ``"lattice"``: what ``ghosts="auto"`` resolves to.
+
+        The lattice for an axis-aligned rectangle: its layers are then the
+        lattice's rows and columns (exact where its sides lie on cell faces,
+        as in the straight-walled cases), and at a tank's corners the
+        lattice's full cells complete the kernel sum to round-off where rings
+        of arcs leave 1 % (tests/test_sph_ghosts.py); fitted rings otherwise.
+        """
+        if self.ghosts != "auto":
+            return self.ghosts
+        b = self.body
+        return "lattice" if isinstance(b, Rectangle) and b.angle == 0.0 else "fitted"
+
     def fluid_distance(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(d, x_w, n)``: distance positive in the fluid, wall point, normal into the fluid."""
         d, xw, n = self.body.query(x)
@@ -240,6 +271,49 @@ class Wall:
             return np.asarray(self.motion.centre, dtype=np.float64)
         lo, hi = self.body.bounds
         return 0.5 * (np.asarray(lo) + np.asarray(hi))
+
+
+def _check_wall_fits(wall: Wall, layout: str, dx: float, thickness: float, domain) -> None:
+    """One-line errors for a wall the ghosts cannot represent at spacing ``dx``."""
+    b = wall.body
+    rho = b.min_curvature_radius
+    if rho < MIN_CURVATURE_RADIUS * dx:
+        raise ConfigError(
+            "dx",
+            f"{b!r} has a radius of curvature {rho:.3g} = {rho / dx:.2f} dx; the ghosts need at "
+            f"least {MIN_CURVATURE_RADIUS:g} dx: refine the spacing (resolution) to below "
+            f"{rho / MIN_CURVATURE_RADIUS:.3g}",
+        )
+    lo, hi = (np.asarray(v, dtype=np.float64) for v in b.bounds)
+    if layout == "fitted":
+        for a in range(2):
+            if domain.periodic[a] and (lo[a] < domain.lower[a] or hi[a] > domain.upper[a]):
+                raise ConfigError(
+                    "walls",
+                    f"{b!r} crosses the periodic bound along axis {a}: body-fitted ghosts need "
+                    "a body inside the period (give the wall ghosts='lattice' if it is straight)",
+                )
+    if wall.solid != "inside":
+        return
+    # Fluid on opposite sides of a thin solid must not meet through it. A
+    # ghost belongs to its nearest wall point, at most (K - 1/2) dx deep (K
+    # rings or rows); seen from the first fluid row (dx/2 out) of the other
+    # face of a solid of thickness T it is at least T + dx/2 - (K - 1/2) dx
+    # away, which must be at least r_c: T >= r_c + (K - 1) dx. Walk that far in
+    # along the normal from points of the contour: the solid must not end.
+    rings = max(1, math.ceil(thickness / dx - 0.5))
+    need = thickness + (rings - 1) * dx
+    c = b.discretize(0.5 * dx)
+    for t in np.arange(1, math.ceil(4.0 * need / dx) + 1) * (0.25 * dx):
+        out = b.signed_distance(c.points - min(t, need) * c.normals) >= 0.0
+        if out.any():
+            where = c.points[np.argmax(out)].round(4).tolist()
+            raise ConfigError(
+                "body",
+                f"{b!r} is under {t / dx:.2f} dx thick near {where}, where the ghosts need "
+                f"r_c + {rings - 1} dx = {need / dx:.2f} dx: fluid on its two sides would "
+                "interact through it; refine the spacing (resolution)",
+            )
 
 
 def _rot(theta):
@@ -297,42 +371,44 @@ class GhostLayer:
         self.thickness = float(thickness)
         self.domain = domain
         o = np.asarray(domain.lower if origin is None else origin, dtype=np.float64)
-        lo = np.full(2, np.inf)
-        hi = np.full(2, -np.inf)
-        for w in walls:
-            blo, bhi = (np.asarray(b, dtype=np.float64) for b in w.body.bounds)
-            pad = self.thickness + 2.0 * cell.max() if w.solid == "outside" else 2.0 * cell.max()
-            lo = np.minimum(lo, blo - pad)
-            hi = np.maximum(hi, bhi + pad)
-        for a in range(2):
-            if domain.periodic[a]:
-                lo[a], hi[a] = domain.lower[a], domain.upper[a]
-        k0 = np.floor((lo - o) / cell - 1.0).astype(np.int64)
-        k1 = np.ceil((hi - o) / cell).astype(np.int64)
-        cols = np.arange(k0[0], k1[0] + 1)
-        rows = np.arange(k0[1], k1[1] + 1)
-        r, c = np.meshgrid(rows, cols, indexing="ij")
-        shift = 0.25 + 0.5 * (r % 2) if kind == "hex" else 0.5
-        x = np.column_stack(
-            [(o[0] + (c + shift) * cell[0]).ravel(), (o[1] + (r + 0.5) * cell[1]).ravel()]
-        )
-        for a in range(2):
-            if domain.periodic[a]:
-                x = x[(x[:, a] >= domain.lower[a]) & (x[:, a] < domain.upper[a])]
-        best = np.full(len(x), -np.inf)
-        owner = np.full(len(x), -1, dtype=np.int64)
-        solid_any = np.zeros(len(x), dtype=bool)
+        self.layout = [w.ghost_layout() for w in walls]
+        for w, lay in zip(walls, self.layout, strict=True):
+            _check_wall_fits(w, lay, self.dx, self.thickness, domain)
+        lat = [b for b, lay in enumerate(self.layout) if lay == "lattice"]
+        fit = [b for b, lay in enumerate(self.layout) if lay == "fitted"]
+        xs, owners, vols = [], [], []
+        if lat:
+            x = self._lattice_points([walls[b] for b in lat], o, kind)
+            depth = np.full(len(x), np.inf)
+            own = np.full(len(x), -1, dtype=np.int64)
+            for b in lat:
+                d = -walls[b].fluid_distance(x)[0]
+                # the lattice wall nearest the ghost owns it
+                take = (d > 0.0) & (d < depth)
+                depth[take], own[take] = d[take], b
+            keep = depth <= self.thickness
+            xs.append(x[keep])
+            owners.append(own[keep])
+            vols.append(np.full(np.count_nonzero(keep), float(cell[0] * cell[1])))
+        for b in fit:
+            layer = fitted_layer(walls[b].body, self.dx, self.thickness, walls[b].solid)
+            xs.append(layer.x)
+            owners.append(np.full(len(layer), b, dtype=np.int64))
+            vols.append(layer.volume)
+        x, owner, vol = np.concatenate(xs), np.concatenate(owners), np.concatenate(vols)
+        own_depth = np.empty(len(x))
         for b, w in enumerate(walls):
-            d, _, _ = w.fluid_distance(x)
-            inside = d < 0.0
-            solid_any |= inside
-            # the wall nearest the ghost owns it
-            take = inside & (d > best)
-            best[take] = d[take]
-            owner[take] = b
-        keep = solid_any & (best >= -self.thickness)
+            sel = owner == b
+            own_depth[sel] = -w.fluid_distance(x[sel])[0]
+        # a ghost inside another solid nearer to that one's wall is that solid's
+        # (its own rings or lattice cover it): drop it, so no area counts twice
+        keep = np.ones(len(x), dtype=bool)
+        for b, w in enumerate(walls):
+            d = -w.fluid_distance(x)[0]
+            keep &= ~((owner != b) & (d > 0.0) & (d < own_depth))
         self.x0 = np.ascontiguousarray(x[keep])
         self.wall = np.ascontiguousarray(owner[keep])
+        vol = vol[keep]
         if len(self.x0) == 0:
             raise ConfigError("walls", "no ghost particle fits in the walls: are they inside out?")
         n = len(self.x0)
@@ -357,7 +433,8 @@ class GhostLayer:
             raise ConfigError("walls", "no ghost node lies in the fluid part of the domain box")
         self.x0, self.wall, self.xw0 = self.x0[useful], self.wall[useful], self.xw0[useful]
         self.n0, self.depth = self.n0[useful], self.depth[useful]
-        self.volume = float(cell[0] * cell[1])
+        #: Volume :math:`V_g` of each ghost (the lattice cell, or its share of a ring's strip).
+        self.volume = np.ascontiguousarray(vol[useful])
         self.moving = any(w.motion is not None for w in walls)
         self.no_slip = np.array([w.slip == "no-slip" for w in walls])
         self.visc_reflect = np.array([w.viscous_normal == "reflected" for w in walls])
@@ -371,6 +448,36 @@ class GhostLayer:
 
     def __len__(self) -> int:
         return len(self.x0)
+
+    def _lattice_points(self, walls, o, kind):
+        """Points of the ghost lattice around ``walls`` (periodic axes: the domain's span)."""
+        cell, domain = self.cell, self.domain
+        lo = np.full(2, np.inf)
+        hi = np.full(2, -np.inf)
+        for w in walls:
+            blo, bhi = (np.asarray(b, dtype=np.float64) for b in w.body.bounds)
+            pad = self.thickness + 2.0 * cell.max() if w.solid == "outside" else 2.0 * cell.max()
+            lo = np.minimum(lo, blo - pad)
+            hi = np.maximum(hi, bhi + pad)
+        for a in range(2):
+            if domain.periodic[a]:
+                lo[a], hi[a] = domain.lower[a], domain.upper[a]
+        k0 = np.floor((lo - o) / cell - 1.0).astype(np.int64)
+        k1 = np.ceil((hi - o) / cell).astype(np.int64)
+        cols = np.arange(k0[0], k1[0] + 1)
+        rows = np.arange(k0[1], k1[1] + 1)
+        r, c = np.meshgrid(rows, cols, indexing="ij")
+        shift = 0.25 + 0.5 * (r % 2) if kind == "hex" else 0.5
+        x = np.column_stack(
+            [(o[0] + (c + shift) * cell[0]).ravel(), (o[1] + (r + 0.5) * cell[1]).ravel()]
+        )
+        for a in range(2):
+            if domain.periodic[a]:
+                x = x[(x[:, a] >= domain.lower[a]) & (x[:, a] < domain.upper[a])]
+        inside = np.zeros(len(x), dtype=bool)
+        for w in walls:
+            inside |= w.fluid_distance(x)[0] < 0.0
+        return x[inside]
 
     # ---- kinematics ----------------------------------------------------
     def _set_positions(self, t):

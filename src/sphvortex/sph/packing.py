@@ -70,6 +70,7 @@ from ..core.geometry import Body
 from ..core.kernels import get_kernel, kernels, shape_by_code
 from ..core.neighbours import NeighbourList
 from ..errors import ConfigError
+from .body_layers import fitted_layer
 from .lattice import Lattice
 
 __all__ = [
@@ -79,6 +80,7 @@ __all__ = [
     "body_layer",
     "kernel_volumes",
     "pack",
+    "pack_near",
     "volume_spread",
 ]
 
@@ -87,8 +89,11 @@ __all__ = [
 # numba pair loops (2D; prange over targets, fixed source order per row)
 # ---------------------------------------------------------------------------
 @nb.njit(cache=True, parallel=True)
-def _gradient_sum(kcode, c, h, rc2, xt, xs, offsets, indices, out):
-    r"""``out[i]`` = :math:`\sum_j \nabla_i W_{ij}` (``c`` = :math:`\sigma h^{-3}`)."""
+def _gradient_sum(kcode, c, h, rc2, xt, xs, ws, offsets, indices, out):
+    r"""``out[i]`` = :math:`\sum_j w_j \nabla_i W_{ij}` (``c`` = :math:`\sigma h^{-3}`).
+
+    ``ws`` are the sources' volumes over :math:`V_0` (1 for the fluid).
+    """
     inv_h = 1.0 / h
     for i in nb.prange(xt.shape[0]):
         gx = 0.0
@@ -111,15 +116,18 @@ def _gradient_sum(kcode, c, h, rc2, xt, xs, offsets, indices, out):
                 r = math.sqrt(r2)
                 _, df = shape_by_code(kcode, r * inv_h)
                 g = c * df / r
-            gx += g * dx
-            gy += g * dy
+            gx += g * dx * ws[j]
+            gy += g * dy * ws[j]
         out[i, 0] = gx
         out[i, 1] = gy
 
 
 @nb.njit(cache=True, parallel=True)
-def _kernel_sum(kcode, c, h, rc2, xt, xs, offsets, indices, out):
-    r"""``out[i]`` = :math:`\sum_j W_{ij}`, self term included (``c`` = :math:`\sigma h^{-2}`)."""
+def _kernel_sum(kcode, c, h, rc2, xt, xs, ws, offsets, indices, out):
+    r"""``out[i]`` = :math:`\sum_j w_j W_{ij}`, self term included (``c`` = :math:`\sigma h^{-2}`).
+
+    ``ws`` are the sources' volumes over :math:`V_0`.
+    """
     inv_h = 1.0 / h
     for i in nb.prange(xt.shape[0]):
         s = 0.0
@@ -131,7 +139,7 @@ def _kernel_sum(kcode, c, h, rc2, xt, xs, offsets, indices, out):
             if r2 >= rc2:
                 continue
             f, _ = shape_by_code(kcode, math.sqrt(r2) * inv_h)
-            s += c * f
+            s += c * f * ws[j]
         out[i] = s
 
 
@@ -149,37 +157,12 @@ def _damped_step(x, u, g, scale, dt, beta):
 # ---------------------------------------------------------------------------
 # body layers and the quality figure
 # ---------------------------------------------------------------------------
-def _resample_closed(p: np.ndarray, ds: float) -> np.ndarray:
-    """Points equispaced by arc length (about ``ds``) along the closed polyline ``p``."""
-    seg = np.hypot(*(np.roll(p, -1, axis=0) - p).T)
-    length = float(seg.sum())
-    n = round(length / ds)
-    if n < 1:
-        return np.empty((0, 2))
-    if n < 3:
-        # a ring shorter than ~3 spacings near the body's centre: its centroid
-        return p.mean(axis=0, keepdims=True)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    target = (np.arange(n) + 0.5) * (length / n)
-    k = np.clip(np.searchsorted(s, target, side="right") - 1, 0, len(p) - 1)
-    t = (target - s[k]) / np.where(seg[k] > 0.0, seg[k], 1.0)
-    q = np.roll(p, -1, axis=0)
-    return p[k] + t[:, None] * (q[k] - p[k])
-
-
 def body_layer(body: Body, dx: float, thickness: float) -> np.ndarray:
     r"""Frozen body particles: rings on the level sets :math:`d = -(k+\tfrac12)\Delta x`.
 
-    Ring :math:`k = 0, 1, \dots` while :math:`(k+\tfrac12)\Delta x < `
-    ``thickness`` holds points :math:`\Delta x` apart along the level set
-    :math:`d(x) = -(k + \tfrac12)\Delta x` of the body's signed distance, so
-    each represents a volume of about :math:`\Delta x^2` and the layer
-    follows the curved surface (a circle gives concentric rings).
-
-    The level set is found by offsetting a fine discretisation of the
-    contour along its normals and projecting back onto :math:`d = -d_k`
-    (Newton on :math:`|\nabla d| = 1`); offset points that land nearer to
-    another part of the contour (inside corners of the offset) are dropped.
+    The positions of :func:`~sphvortex.sph.body_layers.fitted_layer`, the
+    rings that are also the body's ghosts, so the fluid packs against the
+    solid the run will see (their volumes are in that function's result).
 
     Parameters
     ----------
@@ -193,28 +176,7 @@ def body_layer(body: Body, dx: float, thickness: float) -> np.ndarray:
     -------
     ndarray, shape (M, 2)
     """
-    if not isinstance(body, Body):
-        raise ConfigError("bodies", f"expected geometry Bodies, got {type(body).__name__}")
-    dx = _positive("dx", dx)
-    thickness = _positive("thickness", thickness)
-    contour = body.discretize(dx / 8.0)
-    base = contour.vertices
-    normal = body.normal(base)
-    rings = []
-    k = 0
-    while (k + 0.5) * dx < thickness:
-        depth = (k + 0.5) * dx
-        p = base - depth * normal
-        for _ in range(3):
-            d, _, n = body.query(p)
-            p = p - (d + depth)[:, None] * n
-        d = body.signed_distance(p)
-        ok = np.abs(d + depth) < 1e-6 * dx
-        if np.count_nonzero(ok) < 2:
-            break  # deeper than the body's inradius
-        rings.append(_resample_closed(p[ok], dx))
-        k += 1
-    return np.ascontiguousarray(np.concatenate(rings)) if rings else np.empty((0, 2))
+    return fitted_layer(body, _positive("dx", dx), _positive("thickness", thickness)).x
 
 
 @dataclass(frozen=True)
@@ -239,22 +201,28 @@ class VolumeSpread:
     n: int
 
 
-def kernel_volumes(xt, xs, kernel, h: float) -> np.ndarray:
-    r"""Volumes :math:`V_i = 1/\sum_j W(x_i - x_j, h)` of targets ``xt`` among sources ``xs``.
+def kernel_volumes(xt, xs, kernel, h: float, weights=None) -> np.ndarray:
+    r"""Volumes :math:`V_i = 1/\sum_j w_j W(x_i - x_j, h)` of targets ``xt`` among sources ``xs``.
 
     The sources must include the targets themselves (the self term
     :math:`W(0)` belongs to the sum, (3-2) with :math:`m_j/\rho_j = V_j`).
+    ``weights`` :math:`w_j` are the sources' volumes in units of the
+    targets' (default 1: equal volumes).
     """
     xt = np.ascontiguousarray(xt, dtype=np.float64)
     xs = np.ascontiguousarray(xs, dtype=np.float64)
+    ws = np.ones(xs.shape[0]) if weights is None else np.ascontiguousarray(weights, np.float64)
     rc = kernel.radius(h)
     nl = NeighbourList(xt, rc, sources=xs, geometry=False)
     s = np.empty(xt.shape[0])
-    _kernel_sum(kernel.code, kernel.sigma / h**2, h, rc * rc, xt, xs, nl.offsets, nl.indices, s)
+    _kernel_sum(kernel.code, kernel.sigma / h**2, h, rc * rc, xt, xs, ws, nl.offsets, nl.indices, s)
     return 1.0 / s
 
 
-def volume_spread(x, solid, bodies, dx, kernel="gaussian", h_over_dx=None, band=2.0, region=None):
+def volume_spread(
+    x, solid, bodies, dx, kernel="gaussian", h_over_dx=None, band=2.0, region=None,
+    solid_volume=None,
+):  # fmt: skip
     r"""Relative spread of :math:`V_i = 1/\sum_j W_{ij}` of the fluid particles near the bodies.
 
     Parameters
@@ -278,6 +246,9 @@ def volume_spread(x, solid, bodies, dx, kernel="gaussian", h_over_dx=None, band=
     region : Body, optional
         Fluid region: if given, only particles at least one kernel support
         inside it are measured (nearer its contour the support is cut).
+    solid_volume : array_like, shape (M,), optional
+        Volumes of the ``solid`` particles (default :math:`\Delta x^2`
+        each), e.g. :attr:`~sphvortex.sph.body_layers.FittedLayer.volume`.
 
     Returns
     -------
@@ -289,10 +260,14 @@ def volume_spread(x, solid, bodies, dx, kernel="gaussian", h_over_dx=None, band=
     near = _near_bodies(x, bodies, _positive("band", band) * k.radius(h))
     if region is not None:
         near &= region.signed_distance(x) < -k.radius(h)
-    src = np.concatenate([x, np.asarray(solid, dtype=np.float64).reshape(-1, 2)])
+    solid = np.asarray(solid, dtype=np.float64).reshape(-1, 2)
+    src = np.concatenate([x, solid])
     if not near.any():
         return VolumeSpread(math.nan, math.nan, math.nan, 0)
-    v = kernel_volumes(x[near], src, k, h)
+    w = np.ones(src.shape[0])
+    if solid_volume is not None:
+        w[x.shape[0] :] = np.asarray(solid_volume, dtype=np.float64) / dx**2
+    v = kernel_volumes(x[near], src, k, h, w)
     mean = float(v.mean())
     return VolumeSpread(
         float(v.std() / mean), float(np.max(np.abs(v - mean)) / mean), mean / dx**2, int(v.size)
@@ -462,11 +437,13 @@ class Packer:
         # supports then lie inside the region, where the sums are complete.
         held = region.signed_distance(x) > -self.rc
         self.moving = np.flatnonzero(~held)
-        self.body = (
-            np.concatenate([body_layer(b, dx, self.rc) for b in bodies])
-            if bodies
-            else np.empty((0, 2))
+        layers = [fitted_layer(b, dx, self.rc) for b in bodies]
+        self.body = np.concatenate([la.x for la in layers]) if layers else np.empty((0, 2))
+        #: Body particles' volumes over :math:`V_0` (the ghosts' volumes).
+        self.body_weight = (
+            np.concatenate([la.volume for la in layers]) / self.V0 if layers else np.empty(0)
         )
+        self._weights = np.concatenate([np.ones(len(x)), self.body_weight])
         self.iterations = 0
         self.n_clamped = 0
         self._nl = None
@@ -506,7 +483,7 @@ class Packer:
         xm = np.ascontiguousarray(self.x[self.moving])
         k = self.kernel
         _gradient_sum(
-            k.code, k.sigma / self.h**3, self.h, self.rc**2, xm, self._sources(),
+            k.code, k.sigma / self.h**3, self.h, self.rc**2, xm, self._sources(), self._weights,
             nl.offsets, nl.indices, self._g,
         )  # fmt: skip
         # moving particles can sit anywhere in the neighbour rows: sources
@@ -574,8 +551,9 @@ class Packer:
         """Quality figure of positions ``x`` (default: the current ones)."""
         x = self.x if x is None else x
         return volume_spread(
-            x, self.body, self.bodies, self.dx, self.kernel, self.h / self.dx, band, self.region
-        )
+            x, self.body, self.bodies, self.dx, self.kernel, self.h / self.dx, band, self.region,
+            self.body_weight * self.V0,
+        )  # fmt: skip
 
     def min_clearance_now(self) -> float:
         """Smallest signed distance of a fluid particle to a body, in :math:`\\Delta x`."""
@@ -693,3 +671,110 @@ def pack(
         wall_s=wall,
     )
     return pk.x.copy(), report
+
+
+def pack_near(
+    x, bodies, dx: float, width: float, region: Body | None = None, **options
+) -> tuple[np.ndarray, PackingReport]:
+    r"""Pack the particles of ``x`` within ``width`` of a body; the others stay.
+
+    The zone is the union of the bodies dilated by ``width`` (shapely), a
+    :class:`~sphvortex.core.geometry.Polygon` region of :func:`pack`: the
+    particles within one kernel support inside its contour are held, so the
+    packed particles meet the untouched ones (a lattice) without a seam.
+    Cheaper than packing a whole channel, where the lattice far from the
+    bodies is already uniform.
+
+    Parameters
+    ----------
+    x : array_like, shape (N, 2)
+        Fluid positions (e.g. a lattice fill with the bodies cut out).
+    bodies : sequence of Body
+        Solids; their zones must not overlap.
+    dx : float
+        Spacing.
+    width : float
+        Zone width around the bodies, more than two kernel supports.
+    region : Body, optional
+        The fluid region (a tank): the zones are clipped to it, and the
+        particles within a kernel support of its contour are held.
+    **options
+        Passed to :func:`pack` (``tol``, ``max_iter``, ...).
+
+    Returns
+    -------
+    x : ndarray, shape (N', 2)
+        Positions: those outside the zones first, in their order, then each
+        zone's, packed. N' differs from N by the few particles that make the
+        zone's count match its area (:func:`_match_count`).
+    report : PackingReport
+        Of the last body's zone (one body: its report).
+    """
+    import shapely
+
+    from ..core.geometry import Polygon as GPolygon
+
+    x = np.array(x, dtype=np.float64)
+    dx = _positive("dx", dx)
+    width = _positive("width", width)
+    bodies = list(bodies)
+    if not bodies:
+        raise ConfigError("bodies", "no bodies to pack around")
+    k = _kernel(options.get("kernel", "gaussian"))
+    hdx = options.get("h_over_dx") or k.h_over_dx
+    rc = k.radius(hdx * dx)
+    if width <= 2.0 * rc:
+        raise ConfigError("width", f"got {width:g}; allowed: > 2 kernel supports ({2 * rc:g})")
+    polys = [
+        shapely.Polygon(b.vertices if isinstance(b, GPolygon) else b.discretize(dx / 8).vertices)
+        for b in bodies
+    ]
+    zones = shapely.unary_union([p.buffer(width, quad_segs=32) for p in polys])
+    if region is not None:
+        v = region.vertices if isinstance(region, GPolygon) else region.discretize(dx / 8).vertices
+        zones = zones.intersection(shapely.Polygon(v))
+    zones = list(getattr(zones, "geoms", [zones]))
+    if len(zones) != len(bodies):
+        raise ConfigError("width", f"got {width:g}: the packing zones around the bodies overlap")
+    report = None
+    solid = shapely.unary_union(polys)
+    for z in zones:
+        zone = GPolygon(np.asarray(z.exterior.coords)[:-1], name="packing zone")
+        sel = zone.signed_distance(x) < 0.0
+        # a point of a body's contour is in its own zone only
+        own = [b for b in bodies if zone.contains(b.discretize(dx).vertices[:1])[0]]
+        inner = zone.signed_distance(x[sel]) < -rc
+        area = z.buffer(-rc, quad_segs=32).difference(solid).area
+        xz = _match_count(x[sel], inner, round(area / (dx * dx)), own, dx)
+        xz, report = pack(xz, zone, own, dx, **options)
+        x = np.concatenate([x[~sel], xz])
+    return x, report
+
+
+def _match_count(x, moving, target: int, bodies, dx: float) -> np.ndarray:
+    r"""``x`` with as many moving particles as the moving area holds at :math:`V_0 = \Delta x^2`.
+
+    A lattice cut around a curved body keeps a few particles more or fewer
+    than its area holds (the lattice-point count of a disc is off by
+    :math:`O(R^{2/3})`); packed, they would fill the zone denser or sparser
+    than the lattice outside it (1.4 % at R/dx = 8 in the moving-cylinder
+    tank), a seam of density. The surplus nearest the walls is dropped;
+    a deficit is filled, one at a time, at the cell-corner points of the
+    lattice farthest from every particle.
+    """
+    from scipy.spatial import cKDTree
+
+    extra = int(np.count_nonzero(moving)) - int(target)
+    if extra == 0:
+        return x
+    idx = np.flatnonzero(moving)
+    near = np.min([b.signed_distance(x[idx]) for b in bodies], axis=0) if bodies else None
+    if extra > 0:
+        order = idx[np.argsort(near, kind="stable")] if near is not None else idx
+        return np.delete(x, order[:extra], axis=0)
+    cand = (x[idx] + 0.5 * dx)[near > 0.5 * dx] if near is not None else x[idx] + 0.5 * dx
+    out = x
+    for _ in range(-extra):
+        d, _ = cKDTree(out).query(cand)
+        out = np.concatenate([out, cand[np.argmax(d)][None, :]])
+    return out

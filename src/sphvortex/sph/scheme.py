@@ -43,7 +43,7 @@ from ..registry import Registry
 from . import equations as eq
 from .decomposition import NEW_KEY, SlabDecomposition, serial_order
 from .eos import QuadraticEOS, sound_speed
-from .ghosts import GhostLayer, Wall
+from .ghosts import COND_MAX, GhostLayer, Wall
 from .open_boundaries import InflowBuffer, OpenBoundary, OutflowBuffer
 from .particles import IdAllocator, Particles
 
@@ -1321,7 +1321,7 @@ class WCSPH(Model):
         gl = self.ghosts
         out = {
             "x": g["x"], "u": g["u"], "u_visc": g["u_visc"], "rho": g["rho"], "p": g["p"],
-            "node": gl.node, "wall": gl.wall, "index": np.arange(len(gl)),
+            "node": gl.node, "wall": gl.wall, "index": np.arange(len(gl)), "V": gl.volume,
         }  # fmt: skip
         dc = self._decomp
         if dc is None:
@@ -1507,6 +1507,13 @@ class DeltaPlus(Delta):
         Param(
             "shift_max", 0.05, "largest shift per step, in units of h", float, 0.0, low_open=True
         ),
+        Param(
+            "shift_correction",
+            False,
+            "carry u and rho along with the shift to first order, "
+            "f += grad f . dr (MLS gradients, ghosts' no-slip velocity)",
+            bool,
+        ),
     )
     parameters = {p.name: p.default for p in _params}
 
@@ -1554,7 +1561,50 @@ class DeltaPlus(Delta):
         dr = self.shift(start, dt)
         self.last_shift = math.sqrt(self._max_over_particles(np.sum(dr * dr, axis=1)))
         super()._advance(t, dt, step)
+        if self.params["shift_correction"]:
+            self._carry_with_shift(t + dt, dr)
         self.state["x"] = self.state["x"] + dr
+
+    def _carry_with_shift(self, t, dr) -> None:
+        r"""Fields at the shifted positions to first order, :math:`f_i + \nabla f_i\cdot\delta r_i`.
+
+                Without it a shift moves a particle's velocity and density to a
+                place where the flow has others, a numerical transport of momentum
+                across the streamlines of order :math:`|\delta r|\,|
+        abla u|` per
+                step, largest in a boundary layer. The gradients are the
+                first-order MLS ones (:func:`~sphvortex.sph.equations.mls_interpolate_2d`)
+                of the end-of-step state, over the fluid, the buffers and the ghosts
+                (with their no-slip velocity, so the wall's shear is in the gradient);
+                the correction of Xu et al. (2009), a first-order form of the
+                consistent shifting of Sun et al. (2019).
+        """
+        s = self.state
+        x, u, rho, m = s["x"], s["u"], s["rho"], s["m"]
+        if self.dim != 2:
+            raise ConfigError("shift_correction", "is two-dimensional only")
+        if self._decomp is not None:
+            self._decomp.sync((x, u, rho))
+        if self.ghosts is not None or self._open:
+            src = self._wall_sources(t, x, u, rho, m)
+            xs, us, rhos, vs = src["x"], src["u_visc"], src["rho"], src["m"] / src["rho"]
+            offsets, indices = src["offsets"], src["indices"]
+        else:
+            offsets, indices = self._nl.get(x)
+            xs, us, rhos, vs = x, u, rho, m / rho
+        fields = np.ascontiguousarray(np.column_stack([rhos, us[:, 0], us[:, 1]]))
+        n = x.shape[0]
+        val = np.empty((n, 3))
+        grad = np.empty((n, 3, 2))
+        info = np.empty((n, 2))
+        eq.mls_interpolate_2d(
+            self._kcode, self.kernel.sigma, self.h, self.rc**2, x, xs, vs, fields, offsets,
+            indices, self.domain.period, COND_MAX, val, grad, info,
+        )  # fmt: skip
+        step = np.einsum("nfd,nd->nf", grad, dr)
+        s["rho"] = rho + step[:, 0]
+        s["u"] = u + step[:, 1:]
+        self._cache = None
 
     def diagnostics(self, t):
         out = super().diagnostics(t)
