@@ -97,7 +97,7 @@ def plot_walls(case, runs, at: float, out: Path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8))
     for path in runs:
         run = RunDir(path)
         cfg = case.config_of(run)
@@ -110,7 +110,8 @@ def plot_walls(case, runs, at: float, out: Path) -> None:
             fluid = run.config.get("fluid", "lattice")
             label = (
                 f"SPH {cfg['scheme']} D/Δx = {case.resolution(cfg)}, {ghosts} ghosts, "
-                f"{fluid} fluid (t = {t:g})"
+                f"{fluid} fluid{', shift-corrected' if cfg['shift_correction'] else ''} "
+                f"(t = {t:g})"
             )
         style = "k-" if cfg["method"] == "vm" else "-"
         axes[0].plot(th, cp, style, label=label)
@@ -124,8 +125,9 @@ def plot_walls(case, runs, at: float, out: Path) -> None:
         ax.grid(alpha=0.3)
     axes[0].set_title("wall pressure (SPH: first particle layer)")
     axes[1].set_title("wall vorticity (SPH: first particle layer)")
-    axes[1].legend(fontsize=8, loc="upper right")
-    fig.tight_layout()
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=2, fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0.0, 0.06 * (1 + len(labels) // 2), 1.0, 1.0))
     fig.savefig(out, dpi=110)
     plt.close(fig)
 
@@ -158,6 +160,8 @@ def main(argv=None) -> int:
                 f"{run.config.get('ghosts', 'lattice')} ghosts, "
                 f"{run.config.get('fluid', 'lattice')} fluid"
             )
+            if cfg["shift_correction"]:
+                setup += ", shift-corrected"
             if cfg["upstream"] != 4.0 or cfg["p0"] != 1.0:
                 setup += f", upstream {cfg['upstream']:g} D, p0 = {cfg['p0']:g}"
         else:

@@ -241,8 +241,8 @@ class SpinUp(Case):
         equation, Crank–Nicolson to 2e-5). With :math:`\nu = 1/140`
         (``--re`` :math:`UD/\nu`) the Stokes layer :math:`\sqrt{\nu t}`
         grows over :math:`t \in [0.5, 2]` from 0.6 to 1.2 :math:`\Delta x`
-        at :math:`D/\Delta x = 10`, the boundary layer of the Re = 140
-        cylinder: the figure is the mean of the SPH moment (3-9) (the
+        at :math:`D/\Delta x = 10` (1.2 to 2.4 at the default 20), the
+        boundary layer of the Re = 140 cylinder: the figure is the mean of the SPH moment (3-9) (the
         fluid's momentum exchange with the ghosts) over the reference there,
         within the 5 % the SPH-bodies issue asks of the cylinder's friction.
     """
@@ -252,7 +252,7 @@ class SpinUp(Case):
         "Cylinder spun up inside a fixed concentric one, body-fitted ghosts (SPH): the wall "
         "friction moment (3-9) against the radial diffusion equation's."
     )
-    runtime = "~10 s at D/dx = 10, ~1 min at 40 (2 threads)"
+    runtime = "~10 s at D/dx = 10, ~20 s at 20, ~1 min at 40 (one thread)"
     time_unit = "D/U (U = Omega R1 the wall speed)"
     methods = ("sph",)
     # delta-plus first, as for the cylinder: without shifting the moment carries the
@@ -268,6 +268,8 @@ class SpinUp(Case):
     defaults = {"tf": 2.0, "dt": None, "cfl": 1.0, "output_dt": 0.5}
     smoke_args = ("--resolution", "8", "--tf", "0.05")
     R1, R2, OMEGA, RAMP = 0.5, 1.5, 2.0, 0.1
+    #: background pressure p0 = rho U^2 of (3-1), as the cylinder's: the fluid starts at it
+    P0 = 1.0
     #: the SPH-bodies issue's bound on the friction part
     tol = 0.05
     window = (0.5, 2.0)
@@ -307,9 +309,9 @@ class SpinUp(Case):
             Wall(inner, motion=self.motion(), name="inner", ghosts=cfg["ghosts"]),
         ]
         return schemes.get(scheme, "scheme")(
-            Particles(x, dx * dx), Domain([-2.5, -2.5], [2.5, 2.5]), cfg["integrator"],
+            Particles(x, dx * dx, p=self.P0), Domain([-2.5, -2.5], [2.5, 2.5]), cfg["integrator"],
             walls=walls, ghost_lattice=("square", dx, (-self.R2, -self.R2)),
-            c0=float(cfg["c0"]), nu=2.0 * self.R1 * self.OMEGA * self.R1 / cfg["re"], p0=1.0,
+            c0=float(cfg["c0"]), nu=2.0 * self.R1 * self.OMEGA * self.R1 / cfg["re"], p0=self.P0,
         )  # fmt: skip
 
     def summary(self, run):

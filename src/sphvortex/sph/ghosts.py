@@ -4,8 +4,11 @@ A :class:`Wall` is a body of :mod:`sphvortex.core.geometry` with a side that
 is solid: ``solid="inside"`` for a body immersed in the fluid (a cylinder),
 ``solid="outside"`` for a container whose contour encloses the fluid (a
 tank). :class:`GhostLayer` fills a layer of thickness at least one kernel
-support :math:`3\varepsilon` inside every solid with *ghost particles* on a
-square lattice of the fluid spacing, once, from the signed distance. Each
+support :math:`3\varepsilon` inside every solid with *ghost particles*, once,
+from the signed distance: on rings parallel to the wall, each with its own
+volume (:mod:`sphvortex.sph.body_layers`; every body but an axis-aligned
+rectangle), or on the fluid's lattice (an axis-aligned rectangle, whose rows
+and columns are such rings). Each
 ghost :math:`x_g` has its nearest wall point :math:`x_w`, the unit normal
 :math:`n` there pointing **into the fluid**, its depth
 :math:`d = (x_w - x_g)\cdot n > 0`, and an interpolation node mirrored into
