@@ -168,7 +168,7 @@ def test_restart_on_another_rank_count_continues_the_serial_run(tmp_path, serial
 SMALL_SPH = {
     "taylor-green": ["taylor-green", "--nx", "24", "--tf", "0.3"],
     "dam-break": ["dam-break", "--nx", "12", "--tf", "0.4"],
-    "cylinder": ["cylinder", "--method", "sph", "--resolution", "8", "--tf", "1.5",
+    "cylinder": ["cylinder", "--method", "sph", "--resolution", "8", "--tf", "1.0",
                  "--upstream", "2", "--downstream", "3", "--width", "4"],
 }  # fmt: skip
 

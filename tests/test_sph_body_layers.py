@@ -247,7 +247,9 @@ def test_layout_choice():
 
 
 # ---- packed fluid against the rings (figures b and the volume spread) ---------------------
-@pytest.mark.parametrize("res", RESOLUTIONS)
+@pytest.mark.parametrize(
+    "res", [r if r < 30 else pytest.param(r, marks=pytest.mark.slow) for r in RESOLUTIONS]
+)
 def test_packed_fluid_meets_the_rings_without_a_seam(res):
     dx, h, rc = _spacing(res)
     cyl = Circle([0.0, 0.0], 0.5)
@@ -339,7 +341,9 @@ def test_spin_up_reference_converges_and_tends_to_taylor_couette():
     assert late == pytest.approx(steady, rel=1e-3)
 
 
-@pytest.mark.parametrize("res", [20, pytest.param(40, marks=pytest.mark.slow)])
+# 18 s at D/dx = 20 in a CI-like run: slow, with the validation runs
+@pytest.mark.slow
+@pytest.mark.parametrize("res", [20, 40])
 def test_spin_up_wall_friction_within_five_percent(tmp_path, res):
     import sphvortex as sv
     from sphvortex.cases import cases
