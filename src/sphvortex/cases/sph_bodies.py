@@ -50,7 +50,7 @@ from ..sph.loads import added_mass_coefficient
 from ..sph.packing import pack_near
 from .base import Case, Figure, cases
 from .sph_cases import _check_scheme, _scheme_names, _wall_scheme_names
-from .wall_quality import wall_figures
+from .wall_quality import circle_layer_area, wall_figures
 
 __all__ = ["MovingCylinder", "smooth_acceleration"]
 
@@ -221,7 +221,7 @@ class MovingCylinder(Case):
         R = self.R
         return figs + wall_figures(
             run, Circle([0.0, 0.0], R), 1, R / run.config["nr"],
-            layer_area=lambda d: math.pi * (R * R - max(R - d, 0.0) ** 2), prefix="cylinder_",
+            layer_area=circle_layer_area(R), prefix="cylinder_",
         )  # fmt: skip
 
 
@@ -334,6 +334,6 @@ class SpinUp(Case):
         R = self.R1
         walls = wall_figures(
             run, Circle([0.0, 0.0], R), 1, 2.0 * R / cfg["resolution"],
-            layer_area=lambda dd: math.pi * (R * R - max(R - dd, 0.0) ** 2), prefix="inner_",
+            layer_area=circle_layer_area(R), prefix="inner_",
         )  # fmt: skip
         return [Figure("moment_ratio", ratio, 1.0, self.tol, source=src), *walls]

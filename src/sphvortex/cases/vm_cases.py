@@ -1057,13 +1057,13 @@ class Cylinder(CylinderFlow):
     def _sph_wall_figures(self, run) -> list[Figure]:
         """Wall-quality figures of the cylinder's ghosts and packed fluid (t = 0 snapshot)."""
         from .sph_cylinder import BODY_WALL
-        from .wall_quality import wall_figures
+        from .wall_quality import circle_layer_area, wall_figures
 
         R = 0.5 * self.D
         lay = self.sph_layout(self.config_of(run))
         return wall_figures(
             run, Circle([0.0, 0.0], R), BODY_WALL, lay.dx,
-            layer_area=lambda d: math.pi * (R * R - max(R - d, 0.0) ** 2),
+            layer_area=circle_layer_area(R),
         )  # fmt: skip
 
 

@@ -28,7 +28,7 @@ from ..core.kernels import get_kernel
 from ..sph.body_layers import wall_quality
 from .base import Figure
 
-__all__ = ["BOUNDS", "wall_figures"]
+__all__ = ["BOUNDS", "circle_layer_area", "wall_figures"]
 
 #: (bound, what it is) per figure.
 BOUNDS = {
@@ -95,6 +95,12 @@ def wall_figures(
         bound, what = BOUNDS[key]
         out.append(Figure(prefix + name, value, 0.0, bound, source=f"{what}; t = 0 snapshot"))
     return out
+
+
+def circle_layer_area(radius: float):
+    r"""``layer_area`` of a circle: :math:`d \mapsto \pi(R^2 - \max(R - d, 0)^2)`."""
+    R = float(radius)
+    return lambda d: math.pi * (R * R - max(R - d, 0.0) ** 2)
 
 
 def _unchecked(name: str, why: str) -> Figure:

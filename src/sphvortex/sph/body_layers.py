@@ -52,7 +52,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..core.geometry import Body, Circle, Polygon
-from ..errors import ConfigError
+from ..errors import ConfigError, check_real
 
 __all__ = ["CORNER_TURN", "FittedLayer", "fitted_layer"]
 
@@ -193,12 +193,8 @@ def fitted_layer(body: Body, dx: float, thickness: float, solid: str = "inside")
         raise ConfigError("body", f"expected a geometry Body, got {type(body).__name__}")
     if solid not in _SIDES:
         raise ConfigError("solid", f"got {solid!r}; allowed: one of {', '.join(_SIDES)}")
-    dx = float(dx)
-    if not (dx > 0.0 and math.isfinite(dx)):
-        raise ConfigError("dx", f"spacing must be finite and > 0, got {dx!r}")
-    thickness = float(thickness)
-    if not (thickness > 0.0 and math.isfinite(thickness)):
-        raise ConfigError("thickness", f"must be finite and > 0, got {thickness!r}")
+    dx = check_real("dx", dx)
+    thickness = check_real("thickness", thickness)
     shape = _shape(body, dx)
     n_rings = max(1, math.ceil(thickness / dx - 0.5))
     # arcs of the round joins in pieces of at most dx / 32 at the layer's depth
