@@ -67,10 +67,16 @@ def test_study_reuses_completed_runs_and_continues_unfinished(tmp_path):
 
     from sphvortex.post.compare import STUDIES, study_runs
 
-    (tmp_path / "vm").mkdir()
-    (tmp_path / "vm" / "run.json").write_text(json.dumps({"completed": True}))
-    (tmp_path / "sph").mkdir()
-    (tmp_path / "sph" / "run.json").write_text(json.dumps({"completed": False}))
+    for method, done in (("vm", True), ("sph", False)):
+        d = tmp_path / method
+        d.mkdir()
+        (d / "run.json").write_text(json.dumps({"completed": done}))
+        # the study's own configuration: flags as config.toml keys
+        opts, cfg = list(STUDIES["quick"][method]), [f'method = "{method}"', "re = 140.0"]
+        while opts:
+            name, value = opts.pop(0).lstrip("-").replace("-", "_"), opts.pop(0)
+            cfg.append(f"{name} = {value}")
+        (d / "config.toml").write_text('case = "cylinder"\n' + "\n".join(cfg) + "\n")
     runs = dict(study_runs(140.0, "quick", tmp_path))
     assert runs[tmp_path / "vm"] == []
     assert runs[tmp_path / "sph"][:3] == ["cylinder", "--restart", "latest"]

@@ -114,9 +114,11 @@ def test_n_study_rates(tmp_path):
     # is that of eps = 0.1; the random rate is Theorem 1's N^-1/2, the lattice rate N^-2
     run = sv.run("meanfield-convergence", tmp_path / "n", eps_levels=2)
     fig = figures(run)
-    assert fig["rate_random"]["passed"], fig["rate_random"]
+    # errors against the code's own reference lattice: self-checks, inside their bands
+    assert fig["rate_random"]["kind"] == "self-check" and fig["rate_random"]["passed"] is None
+    assert fig["rate_random"]["within"], fig["rate_random"]
     assert abs(fig["rate_random"]["value"] - 0.5) <= 0.1
-    assert fig["rate_lattice"]["passed"] and abs(fig["rate_lattice"]["value"] - 2.0) <= 0.3
+    assert fig["rate_lattice"]["within"] and abs(fig["rate_lattice"]["value"] - 2.0) <= 0.3
     assert fig["energy_drift"]["passed"] and fig["rate_eps"]["passed"], fig
     conv = json.loads((run.path / "convergence.json").read_text())
     assert conv["n_study"]["random"]["members_per_N"] == 64
@@ -133,7 +135,7 @@ def test_eps_study_rate(tmp_path):
     )  # fmt: skip
     fig = figures(run)
     assert 0.7 <= fig["rate_eps"]["value"] <= 1.1 and fig["rate_eps"]["passed"]
-    assert fig["energy_drift"]["passed"] and fig["rate_lattice"]["passed"]
+    assert fig["energy_drift"]["passed"] and fig["rate_lattice"]["within"]
     conv = json.loads((run.path / "convergence.json").read_text())
     l1 = conv["eps_study"]["l1_depth"]
     assert conv["eps_study"]["N"] == [25, 100, 400, 1600]

@@ -118,8 +118,10 @@ def test_restart_is_bitwise_off_schedule(tmp_path):
 def test_max_steps_stop_gives_provisional_figures(tmp_run, capsys):
     assert _run(tmp_run, "--max-steps", "2") == 0
     summary = json.loads((tmp_run / "summary.json").read_text())
-    assert summary["reached_tf"] is False and summary["passed"] is False
-    assert "provisional" in summary["note"] and "provisional" in capsys.readouterr().out
+    assert summary["reached_tf"] is False and summary["passed"] is None
+    assert summary["verdict"].startswith("provisional")
+    # -q prints failures only: a provisional verdict is not one
+    assert "provisional" not in capsys.readouterr().out
     # the restart continues to tf: the first invocation's --max-steps is not carried over
     assert _run(tmp_run, "--restart", "latest") == 0
     summary = json.loads((tmp_run / "summary.json").read_text())

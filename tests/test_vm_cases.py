@@ -112,10 +112,12 @@ def test_restart_is_bit_identical(tmp_path, extra):
 
 
 def test_cylinder_short_run_refuses_strouhal(tmp_path):
-    # a few steps hold no shedding period: the summary says so (NaN, not passed)
+    # a few steps hold no shedding period: the figures are unchecked, with the reason
     run = sv.run("cylinder", tmp_path / "c", re=100.0, resolution=32, dt=0.05, max_steps=3)
     figs, passed = _figures(run)
-    assert math.isnan(figs["strouhal"]["value"]) and not passed
+    st = figs["strouhal"]
+    assert st["value"] is None and st["kind"] == "unchecked" and st["status"] == "UNCHECKED"
+    assert "full periods" in st["reason"] and st["passed"] is None and not passed
     d = run.diagnostics()
     assert np.max(np.abs(d["circulation"])) < 1e-13
 

@@ -30,6 +30,13 @@ import numpy as np
 
 LEVELS = ((100, 0.04), (200, 0.01), (400, 0.0025))
 TIMES = (0.2, 0.4, 0.6, 0.8, 1.0)
+#: Times in the asymptotic range at these levels (at t = 1 the pressure part is
+#: not monotone over them), where the order is checked.
+CHECKED_TIMES = (0.2, 0.4, 0.6, 0.8)
+#: The panel BIE is second order in the panel length and the diffusion first
+#: order in dt, tied to ds^2: the drag converges at second order in ds. The
+#: check allows a pre-asymptotic 0.5 below it and fails a first-order result.
+MIN_ORDER = 1.5
 
 
 def _read(path: Path) -> dict[str, np.ndarray]:
@@ -63,18 +70,24 @@ def main(argv=None) -> int:
             "--tf", f"{args.tf:g}", "--threads", str(args.threads), "-d", str(out),
             "--no-progress", "-q",
         ]  # fmt: skip
-        if not (out / "run.json").is_file() or not json.loads((out / "run.json").read_text()).get(
-            "completed"
-        ):
+        info = out / "run.json"
+        state = json.loads(info.read_text()) if info.is_file() else {}
+        if not state.get("completed"):
+            if state:  # an unfinished run (e.g. cut off by the end of a session): resume it
+                cmd = [*cmd[:5], "--restart", "latest", "-d", str(out), "--no-progress", "-q"]
             t0 = time.perf_counter()
-            subprocess.run([*cmd, "--overwrite"], check=False, stdout=subprocess.DEVNULL)
+            r = subprocess.run(cmd, check=False, stdout=subprocess.DEVNULL)
             print(f"# {' '.join(cmd[2:])}: {time.perf_counter() - t0:.0f} s", file=sys.stderr)
+            if r.returncode != 0:
+                print(f"vm_convergence: the run {out} failed", file=sys.stderr)
+                return 1
         info = json.loads((out / "run.json").read_text())
         runs.append((n, dt, _read(out), info))
     print(f"Impulsive cylinder, Re = {args.re:g}: drag at three resolutions\n")
     head = "| t [D/U] | " + " | ".join(f"Cd (N={n}, Δt={dt:g})" for n, dt, *_ in runs)
     print(head + " | observed order p | Cd pressure p | Cd friction p |")
     print("|---" * (len(runs) + 4) + "|")
+    failures = []
     for t in TIMES:
         if t > args.tf + 1e-12:
             continue
@@ -84,6 +97,9 @@ def main(argv=None) -> int:
             c1, c2, c3 = (v[k] for v in vals)
             r = abs(c1 - c2) / abs(c2 - c3) if c2 != c3 else math.inf
             orders.append(math.log2(r) if r > 0 else math.nan)
+        monotone = (vals[0][0] - vals[1][0]) * (vals[1][0] - vals[2][0]) > 0
+        if t in CHECKED_TIMES and not (monotone and orders[0] >= MIN_ORDER):
+            failures.append(f"t = {t:g}: order {orders[0]:.2f} (monotone: {monotone})")
         print(
             f"| {t:g} | "
             + " | ".join(f"{v[0]:.4f}" for v in vals)
@@ -97,6 +113,10 @@ def main(argv=None) -> int:
             f"- N = {n}, Δt = {dt:g}: {info.get('steps')} steps, {int(d['n_vortices'][-1])}"
             f" vortices at the end, wall {info.get('wall_time_s', float('nan')):.0f} s"
         )
+    if failures:
+        print(f"\nFAIL: drag order below {MIN_ORDER} or not monotone: " + "; ".join(failures))
+        return 1
+    print(f"\nPASS: the drag converges monotonically at order >= {MIN_ORDER} for t <= 0.8")
     return 0
 
 

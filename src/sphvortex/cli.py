@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from . import __version__
-from .config import Param, read_toml, resolve, run_params
+from .config import Param, run_params
 from .errors import ConfigError, SimulationError
 
 _LEVELS = {
@@ -92,36 +92,10 @@ def cmd_list(args) -> int:
     return 0
 
 
-def _outdir_ok(outdir: Path, overwrite: bool) -> None:
-    import json
-
-    from .core.parallel import world
-
-    def problem() -> str | None:
-        info = outdir / "run.json"
-        if not info.is_file() or overwrite:
-            return None
-        try:
-            completed = json.loads(info.read_text()).get("completed", False)
-        except (OSError, ValueError):
-            completed = False
-        if completed:
-            return None
-        return (
-            f"{outdir} holds an unfinished run: continue it with --restart latest, "
-            "replace it with --overwrite, or choose another -d"
-        )
-
-    # rank 0 looks and tells the others, so that no rank sees a file another just wrote
-    comm = world()
-    found = comm.bcast(problem() if comm.root else None)
-    if found:
-        raise ConfigError("directory", found)
-
-
 def cmd_run(argv: list[str]) -> int:
     from .core.parallel import ranks_on_this_node, world
-    from .simulation import Simulation, environment_threads, find_checkpoint, setup_logging
+    from .prepare import prepare_run
+    from .simulation import Simulation, attach_run_log, environment_threads, setup_logging
 
     cases = _all_cases()
     if not argv or argv[0].startswith("-"):
@@ -133,47 +107,37 @@ def cmd_run(argv: list[str]) -> int:
         for k in ("directory", "config", "restart", "overwrite", "quiet", "verbose", "no_progress")
         if k in ns
     }
-    outdir = Path(control.get("directory") or f"{case.name}_output")
-    restart = None
-    toml_layer: dict = {}
-    if "restart" in control:
-        restart = find_checkpoint(control["restart"], outdir)
-        if control["restart"] != "latest" and Path(control["restart"]).is_dir():
-            outdir = Path(control["restart"])
-        elif Path(control["restart"]).is_file():
-            in_checkpoints = restart.parent.name == "checkpoints"
-            outdir = restart.parent.parent if in_checkpoints else restart.parent
-        saved = outdir / "config.toml"
-        if saved.is_file():
-            toml_layer = read_toml(saved)
-            # --max-steps stops one invocation: a restart continues to tf unless given again
-            toml_layer.pop("max_steps", None)
-            if toml_layer.get("case") not in (None, case.name):
-                raise ConfigError(
-                    "restart",
-                    f"{outdir} is a run of case '{toml_layer.get('case')}', not '{case.name}'",
-                )
-    else:
-        _outdir_ok(outdir, control.get("overwrite", False))
-    if "config" in control:
-        toml_layer.update(read_toml(control["config"]))
-    cfg = resolve(case, toml_layer, ns)
     level = logging.WARNING if control.get("quiet") else logging.INFO
     if "verbose" in control:
         lv = str(control["verbose"]).lower()
         if lv not in _LEVELS:
             raise ConfigError("verbose", f"got {lv!r}; allowed: {', '.join(_LEVELS)}")
         level = _LEVELS[lv]
+    prep = prepare_run(
+        case.name,
+        ns,
+        directory=control.get("directory"),
+        restart=control.get("restart"),
+        config=control.get("config"),
+        overwrite=control.get("overwrite", False),
+    )
+    case, cfg, outdir = prep.case, prep.cfg, prep.outdir
     comm = world()
     tty = sys.stderr.isatty() and not control.get("no_progress") and comm.root
-    try:
-        outdir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise ConfigError("directory", f"cannot create {outdir}: {exc.strerror}") from None
     environment_threads(cfg["threads"], ranks_on_this_node() if comm.size > 1 else 1)
-    # rank 0 keeps run.log and the progress; the other ranks report warnings only
-    setup_logging(outdir if comm.root else None, level if comm.root else logging.WARNING, tty)
+    # rank 0 keeps run.log and the progress; the other ranks report warnings only.
+    # The model is built before the run directory exists, so that a parameter only
+    # the build can check leaves no directory behind; run.log gets its lines later.
+    setup_logging(None, level if comm.root else logging.WARNING, tty, buffer=comm.root)
     log = logging.getLogger("sphvortex")
+    model = case.build(cfg)
+    model.comm = comm
+    if comm.root:
+        try:
+            outdir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise ConfigError("directory", f"cannot create {outdir}: {exc.strerror}") from None
+        attach_run_log(outdir)
     log.info(
         "sphvortex %s: case %s, method %s -> %s",
         __version__,
@@ -182,16 +146,23 @@ def cmd_run(argv: list[str]) -> int:
         outdir,
         extra={"file_only": True},
     )
-    model = case.build(cfg)
-    model.comm = comm
     sim = Simulation(case, model, cfg, outdir, argv=["sphvortex", "run", *argv])
-    sim.run(restart=restart, progress=tty and not control.get("quiet"))
+    sim.run(
+        restart=prep.checkpoint,
+        progress=tty and not control.get("quiet"),
+        changed=prep.changed,
+    )
     if not comm.root:
         return 0
-    return _post(case, outdir)
+    return _post(case, outdir, quiet=bool(control.get("quiet")))
 
 
-def _post(case, outdir: Path, plots_only: bool = False) -> int:
+def _post(case, outdir: Path, plots_only: bool = False, quiet: bool = False) -> int:
+    """Plots and summary.json of a run, and their lines on the terminal.
+
+    ``quiet``: only a failed figure and a failing verdict are printed.
+    """
+    from .cases.base import Figure
     from .io.rundir import RunDir
     from .post.plots import diagnostics_plot
     from .simulation import summarize
@@ -200,22 +171,18 @@ def _post(case, outdir: Path, plots_only: bool = False) -> int:
     paths = [diagnostics_plot(run, case.time_unit), *case.plot(run)]
     if not plots_only:
         summary = summarize(case, outdir)
-        for f in summary["figures"]:
-            if not f.get("checked", True):
-                print(f"  [----] {f['name']} = {f['value']:.6g} (no reference at these parameters)")
-                continue
-            mark = "PASS" if f["passed"] else "FAIL"
-            tol = f"{f['tolerance']:.3g}{' rel' if f['relative'] else ''}"
-            print(
-                f"  [{mark}] {f['name']} = {f['value']:.6g} (reference {f['reference']:.6g}"
-                f" ± {tol}{'; ' + f['source'] if f['source'] else ''})"
-            )
-        if "note" in summary:
-            print(f"  note: {summary['note']}")
-        print(f"summary: {outdir / 'summary.json'}")
-    for p in paths:
-        if p is not None:
-            print(f"plot: {p}")
+        for d in summary["figures"]:
+            f = Figure.from_dict(d)
+            if not quiet or f.passed is False:
+                print(f"  {f.line()}")
+        if not quiet or summary["passed"] is False:
+            print(f"  verdict: {summary['verdict']}")
+        if not quiet:
+            print(f"summary: {outdir / 'summary.json'}")
+    if not quiet:
+        for p in paths:
+            if p is not None:
+                print(f"plot: {p}")
     return 0
 
 
@@ -245,7 +212,7 @@ def _main_serial(argv: list[str]) -> int:
         # (stdout is pointed at devnull so the interpreter's final flush stays quiet)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (ConfigError, SimulationError, Interrupted, KeyboardInterrupt) as exc:
+    except (ConfigError, SimulationError, Interrupted, KeyboardInterrupt, OSError) as exc:
         code, message = _failure(exc)
         print(message, file=sys.stderr)
         return code
@@ -287,18 +254,9 @@ def _main_ranks(argv: list[str]) -> int:
 
 
 def _failure(exc: BaseException) -> tuple[int, str]:
-    """Exit status and one-line message of a failed command."""
-    from .simulation import Interrupted
+    from .simulation import failure_message
 
-    if isinstance(exc, ConfigError):
-        return 2, f"sphvortex: error: {exc}"
-    if isinstance(exc, SimulationError):
-        return 1, f"sphvortex: error: {exc}"
-    if isinstance(exc, Interrupted):
-        return 128 + exc.signum, f"sphvortex: interrupted ({exc}); continue with --restart latest"
-    if isinstance(exc, KeyboardInterrupt):
-        return 130, "sphvortex: interrupted"
-    return 1, f"sphvortex: error: {type(exc).__name__}: {exc}"
+    return failure_message(exc)
 
 
 def _main(argv: list[str]) -> int:

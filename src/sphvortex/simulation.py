@@ -202,6 +202,7 @@ class Simulation:
             return
         for sub in ("snapshots", "checkpoints"):
             (self.outdir / sub).mkdir(parents=True, exist_ok=True)
+        _remove_stale_temporaries(self.outdir)
         if fresh:
             for old in [
                 *self.outdir.glob("snapshots/*.h5"),
@@ -216,7 +217,56 @@ class Simulation:
         write_text(self.outdir / "config.toml", config_toml(self.case.name, self.cfg))
         self.diag = DiagnosticsWriter(self.outdir / "diagnostics.csv")
 
-    def write_run_json(self, completed: bool, status: str) -> None:
+    def _set_aside_later(self, step: int) -> None:
+        """Move the output of an abandoned timeline (after ``step``) to ``abandoned-STEP/``.
+
+        Restarting from a checkpoint other than the latest starts a new
+        timeline from ``step``: the later checkpoints, the snapshots written
+        after ``step`` (with their VTK files) and the diagnostics rows after
+        it belong to the old one. They are kept, out of the way of
+        ``--restart latest`` and ``post``. Restarting from the latest
+        checkpoint recomputes the same timeline, so nothing is set aside.
+        """
+        later = [c for c in checkpoints_by_step(self.outdir / "checkpoints") if ckpt_step(c) > step]
+        if not later:
+            return
+        dest = self.outdir / f"abandoned-{step:09d}"
+        k = 1
+        while dest.exists():
+            k += 1
+            dest = self.outdir / f"abandoned-{step:09d}-{k}"
+        moved = []
+        for ck in later:
+            moved += _move_ranked(ck, dest / "checkpoints")
+        for snap in sorted(self.outdir.glob("snapshots/*.h5")):
+            try:
+                s_step = read_checkpoint_attr(snap, "step")
+            except OSError:
+                continue
+            if s_step is not None and s_step > step:
+                moved += _move_ranked(snap, dest / "snapshots")
+                for v in self.outdir.glob(f"vtk/{snap.stem}_*"):
+                    moved += _move_ranked(v, dest / "vtk")
+        rows = self.outdir / "diagnostics.csv"
+        if rows.is_file():
+            with rows.open() as fh:
+                table = list(csv.reader(fh))
+            late = [r for r in table[1:] if r and int(float(r[0])) > step]
+            if late:
+                dest.mkdir(parents=True, exist_ok=True)
+                buf = io.StringIO()
+                csv.writer(buf, lineterminator="\n").writerows([table[0], *late])
+                write_text(dest / "diagnostics.csv", buf.getvalue())
+                moved.append(dest / "diagnostics.csv")
+        log.warning(
+            "restart from step %d, before the latest checkpoint: the later timeline's "
+            "%d files and diagnostics rows moved to %s",
+            step,
+            len(moved),
+            dest,
+        )
+
+    def write_run_json(self, completed: bool, status: str, state: str | None = None) -> None:
         import numba
 
         if not self.comm.root:
@@ -248,6 +298,8 @@ class Simulation:
             "restarts": self.restarts,
             "completed": completed,
             "reached_tf": bool(self.t >= self.cfg["tf"]),
+            # running | completed | interrupted | failed; status says why
+            "state": state or ("completed" if completed else "running"),
             "status": status,
         }
         write_json(self.outdir / "run.json", info)
@@ -316,7 +368,8 @@ class Simulation:
         if not self.comm.root:
             return path
         keep = self.cfg.get("keep_checkpoints", 3)
-        for old in sorted(self.outdir.glob("checkpoints/ckpt_*.h5"))[:-keep]:
+        # the older ones go only once the new one is on the disk (write_ranked syncs it)
+        for old in checkpoints_by_step(self.outdir / "checkpoints")[:-keep]:
             remove_ranked(old)
         log.debug("checkpoint %s", path.name)
         return path
@@ -340,6 +393,7 @@ class Simulation:
         self._wall_prior = st.get("wall_total")
         self.restarts.append({"from_step": self.step, "t": self.t, "checkpoint": str(path)})
         self._restored = True
+        self._restored_from = Path(path)
 
     # ---- the loop ------------------------------------------------------
     def _next_dt(self) -> float:
@@ -408,8 +462,17 @@ class Simulation:
         row.update(self.model.diagnostics(self.t))
         return row
 
-    def run(self, restart: str | Path | None = None, progress: bool | None = None) -> str:
+    def run(
+        self,
+        restart: str | Path | None = None,
+        progress: bool | None = None,
+        changed: dict | None = None,
+    ) -> str:
         """Run to the end; returns the stop reason.
+
+        ``changed``: on a restart, the parameters changed from the
+        checkpoint's (``{name: [old, new]}``), recorded in run.json's
+        ``restarts`` history.
 
         Raises
         ------
@@ -420,12 +483,16 @@ class Simulation:
         """
         if restart is not None:
             self.restore(restart)
+            if changed:
+                self.restarts[-1]["changed"] = changed
         # every rank has checked the directory and read its checkpoint before rank 0 writes
         self.comm.barrier()
         self._prepare_dir(fresh=restart is None)
         # rank 0 has cleared a fresh directory before any rank writes its files into it
         self.comm.barrier()
         if restart is not None:
+            if self.comm.root:
+                self._set_aside_later(self.step)
             on_schedule = self.step == 0 or self.diag_schedule.due(self.step, self.t, 0.0)
             self.diag.truncate_after(self.step, keep_last=on_schedule)
             log.info("restarted from %s at step %d, t=%.6g", restart, self.step, self.t)
@@ -461,7 +528,9 @@ class Simulation:
             reason = self._loop(bar)
         except Interrupted as exc:
             path = self.write_checkpoint()
-            self.write_run_json(False, f"interrupted by {exc}; checkpoint {path.name}")
+            self.write_run_json(
+                False, f"interrupted by {exc}; checkpoint {path.name}", "interrupted"
+            )
             log.warning(
                 "interrupted by %s at step %d; checkpoint %s",
                 exc,
@@ -472,11 +541,11 @@ class Simulation:
             raise
         except ConfigError as exc:
             # e.g. a scheme without a stability limit: the run cannot go on as configured
-            self.write_run_json(False, f"failed: {exc}")
+            self.write_run_json(False, f"failed: {exc}", "failed")
             raise
         except SimulationError as exc:
-            ck = sorted(self.outdir.glob("checkpoints/ckpt_*.h5"))
-            self.write_run_json(False, f"failed: {exc}")
+            ck = checkpoints_by_step(self.outdir / "checkpoints")
+            self.write_run_json(False, f"failed: {exc}", "failed")
             # the command line prints the one-line error itself; the log file keeps it too
             log.error(
                 "%s; last good checkpoint: %s",
@@ -487,6 +556,11 @@ class Simulation:
             raise SimulationError(
                 f"{exc}; last good checkpoint: {ck[-1] if ck else 'none'}"
             ) from None
+        except BaseException as exc:
+            # anything else (a full disk, a bug): run.json must not stay "running"
+            why = str(exc).splitlines()[0] if str(exc) else ""
+            self.write_run_json(False, f"failed: {type(exc).__name__}: {why}", "failed")
+            raise
         finally:
             if bar is not None:
                 bar.close()
@@ -568,8 +642,52 @@ def read_checkpoint_attr(path: Path, name: str):
     return v.item() if isinstance(v, np.generic) else v
 
 
+def _remove_stale_temporaries(outdir: Path) -> None:
+    """Delete ``.NAME.tmpPID`` files of atomic writes whose process is gone (a kill)."""
+    for tmp in outdir.glob("**/.*.tmp*"):
+        pid = tmp.name.rsplit(".tmp", 1)[-1]
+        if not pid.isdigit() or int(pid) == os.getpid():
+            continue
+        try:
+            os.kill(int(pid), 0)
+        except ProcessLookupError:
+            tmp.unlink(missing_ok=True)
+        except PermissionError:  # another user's live process
+            continue
+
+
+def ckpt_step(path: Path) -> int:
+    """The step of a checkpoint file ``ckpt_SSSSSSSSS.h5`` (from its name)."""
+    try:
+        return int(Path(path).stem.split("_", 1)[1])
+    except (IndexError, ValueError):
+        return -1
+
+
+def checkpoints_by_step(folder: Path) -> list[Path]:
+    """The checkpoints in ``folder``, oldest step first (by step, not by file name)."""
+    found = [p for p in Path(folder).glob("ckpt_*.h5") if ckpt_step(p) >= 0]
+    return sorted(found, key=ckpt_step)
+
+
+def _move_ranked(path: Path, dest: Path) -> list[Path]:
+    """Move ``path`` and its per-rank files into folder ``dest``; returns the new paths."""
+    from .io.hdf5 import rank_files
+
+    out = []
+    dest.mkdir(parents=True, exist_ok=True)
+    ranks = rank_files(path) if path.suffix == ".h5" else []
+    if ranks:
+        (dest / "ranks").mkdir(exist_ok=True)
+    for f in ranks:
+        out.append(Path(os.replace(f, dest / "ranks" / f.name) or dest / "ranks" / f.name))
+    os.replace(path, dest / path.name)
+    out.append(dest / path.name)
+    return out
+
+
 def find_checkpoint(spec: str, outdir: Path) -> Path:
-    """Resolve ``--restart latest|PATH`` to a checkpoint file."""
+    """Resolve ``--restart latest|PATH`` to a checkpoint file (the latest by step)."""
     if spec == "latest":
         base = outdir
     else:
@@ -577,7 +695,7 @@ def find_checkpoint(spec: str, outdir: Path) -> Path:
         if base.is_file():
             return base
     if base.is_dir():
-        cks = sorted((base / "checkpoints").glob("ckpt_*.h5")) or sorted(base.glob("ckpt_*.h5"))
+        cks = checkpoints_by_step(base / "checkpoints") or checkpoints_by_step(base)
         if cks:
             return cks[-1]
         raise ConfigError("restart", f"no checkpoint found in {base}")
@@ -585,54 +703,114 @@ def find_checkpoint(spec: str, outdir: Path) -> Path:
 
 
 def summarize(case, outdir: str | Path) -> dict:
-    """Recompute ``summary.json`` and the plots of a run directory."""
+    """Recompute ``summary.json`` of a run directory; returns it.
+
+    The verdict (``passed``) counts checked figures only (see
+    :class:`~sphvortex.cases.base.Figure`): true when the run reached tf and
+    every checked figure passes, false when one fails, null with the reason
+    in ``verdict`` when nothing was checked or the run stopped early
+    (its figures are then provisional).
+    """
+    from .cases.base import KINDS
+
     run = RunDir(outdir)
     figures = case.summary(run)
     reached = bool(run.info.get("reached_tf", False))
+    checked = [f for f in figures if f.checked]
+    counts = {k: sum(f.kind == k for f in figures) for k in KINDS}
+    counts["passed"] = sum(bool(f.passed) for f in checked)
+    counts["failed"] = len(checked) - counts["passed"]
+    if not reached:
+        passed, verdict = (
+            None,
+            (
+                f"provisional: the run stopped at t={run.info.get('t')} before "
+                f"tf={run.info.get('config', {}).get('tf')}"
+            ),
+        )
+    elif not checked:
+        passed, verdict = None, "nothing checked: no figure of this run has a reference"
+    else:
+        passed = counts["failed"] == 0
+        verdict = (
+            f"{'PASS' if passed else 'FAIL'}: {counts['passed']} of {len(checked)} checked "
+            "figures pass"
+        )
     summary = {
         "case": case.name,
         "completed": run.info.get("completed", False),
         "reached_tf": reached,
+        "passed": passed,
+        "verdict": verdict,
+        "counts": counts,
         "figures": [f.as_dict() for f in figures],
-        # Figures of a run stopped before tf (by --max-steps or an interrupt) are
-        # provisional: they are reported but never count as a pass. Figures without
-        # a reference (none at these parameters) are reported, not checked.
-        "passed": reached and all(f.passed for f in figures if f.checked),
     }
-    notes = []
-    if not reached:
-        notes.append(
-            f"run stopped at t={run.info.get('t')} before "
-            f"tf={run.info.get('config', {}).get('tf')}: figures are provisional"
-        )
-    unchecked = [f.name for f in figures if not f.checked]
-    if unchecked:
-        notes.append(f"no reference at these parameters for {', '.join(unchecked)}: not checked")
-        if len(unchecked) == len(figures):
-            summary["passed"] = False
-    if notes:
-        summary["note"] = "; ".join(notes)
     write_json(run.path / "summary.json", summary)
     return summary
 
 
-def setup_logging(outdir: Path | None, level: int, tty: bool) -> None:
-    """``run.log`` gets everything at INFO; the terminal gets ``level``."""
+def failure_message(exc: BaseException) -> tuple[int, str]:
+    """Exit status and one-line message of a failed command."""
+    if isinstance(exc, ConfigError):
+        return 2, f"sphvortex: error: {exc}"
+    if isinstance(exc, SimulationError):
+        return 1, f"sphvortex: error: {exc}"
+    if isinstance(exc, Interrupted):
+        return 128 + exc.signum, f"sphvortex: interrupted ({exc}); continue with --restart latest"
+    if isinstance(exc, KeyboardInterrupt):
+        return 130, "sphvortex: interrupted"
+    if isinstance(exc, OSError) and exc.strerror:
+        # a full disk, a file-size limit, a read-only folder: the file and the reason
+        where = f" {exc.filename}" if exc.filename else ""
+        return 1, f"sphvortex: error: cannot write or read{where}: {exc.strerror}"
+    return 1, f"sphvortex: error: {type(exc).__name__}: {exc}"
+
+
+_LOG_FORMAT = ("%(asctime)s %(levelname)s %(message)s", "%Y-%m-%d %H:%M:%S")
+
+
+def setup_logging(outdir: Path | None, level: int, tty: bool, buffer: bool = False) -> None:
+    """``run.log`` gets everything at INFO; the terminal gets ``level``.
+
+    With ``outdir`` None and ``buffer``, run.log's lines are held in memory
+    until :func:`attach_run_log` names the directory (which does not exist
+    while the run's parameters are still being checked).
+    """
+    from logging.handlers import MemoryHandler
+
     log.handlers.clear()
     log.setLevel(logging.DEBUG)
     log.propagate = False
-    fmt = logging.Formatter("%(asctime)s %(levelname)s %(message)s", "%Y-%m-%d %H:%M:%S")
+    fmt = logging.Formatter(*_LOG_FORMAT)
     if outdir is not None:
         outdir.mkdir(parents=True, exist_ok=True)
         fh = logging.FileHandler(outdir / "run.log")
         fh.setLevel(logging.INFO)
         fh.setFormatter(fmt)
         log.addHandler(fh)
+    elif buffer:
+        mh = MemoryHandler(capacity=100_000, flushLevel=logging.CRITICAL + 1, flushOnClose=False)
+        mh.setLevel(logging.INFO)
+        mh.set_name("run.log buffer")
+        log.addHandler(mh)
     sh = _TqdmHandler() if tty else logging.StreamHandler(sys.stderr)
     sh.setLevel(level)
     sh.setFormatter(logging.Formatter("%(message)s"))
     sh.addFilter(lambda record: not getattr(record, "file_only", False))
     log.addHandler(sh)
+
+
+def attach_run_log(outdir: Path) -> None:
+    """Start ``outdir/run.log`` with the lines buffered since :func:`setup_logging`."""
+    fh = logging.FileHandler(outdir / "run.log")
+    fh.setLevel(logging.INFO)
+    fh.setFormatter(logging.Formatter(*_LOG_FORMAT))
+    for h in list(log.handlers):
+        if h.get_name() == "run.log buffer":
+            h.setTarget(fh)
+            h.flush()
+            log.removeHandler(h)
+    log.addHandler(fh)
 
 
 class _TqdmHandler(logging.StreamHandler):

@@ -16,43 +16,150 @@ from ..registry import Registry
 cases = Registry("case")
 
 
+#: the three kinds of figure (see :class:`Figure`)
+CHECKED, SELF_CHECK, UNCHECKED = "checked", "self-check", "unchecked"
+KINDS = (CHECKED, SELF_CHECK, UNCHECKED)
+
+
 @dataclass
 class Figure:
-    """A figure of merit with its reference and tolerance.
+    """A figure of merit, and what (if anything) it was checked against.
 
-    ``passed`` is ``|value - reference| <= tolerance`` (absolute), or relative
-    to ``|reference|`` when ``relative`` is true. A band check uses
-    ``reference`` as the centre and ``tolerance`` as the half-width.
+    ``kind`` says what the comparison means:
+
+    - ``"checked"``: against an independent reference (an exact solution,
+      published data, an invariant with a theoretical bound); ``passed`` is
+      ``|value - reference| <= tolerance`` (absolute, or relative to
+      ``|reference|`` when ``relative``). Only these count in a run's verdict.
+    - ``"self-check"``: against the code itself (another load route, another
+      resolution, the code's own flag or lattice); ``within`` says whether it
+      lies in the band, ``passed`` is None: agreement with itself is not
+      validation.
+    - ``"unchecked"``: reported only, ``reason`` says why (no reference at
+      these parameters, the run too short to measure it); never PASS or FAIL.
+
+    A checked or self-check figure needs a finite reference and a finite,
+    non-negative tolerance: an infinite band cannot fail, so it is refused
+    (:class:`ValueError`, a defect of the case). A checked figure whose
+    reference is NaN (none at these parameters) becomes unchecked with that
+    reason, unless ``reason`` gives another.
     """
 
     name: str
     value: float
-    reference: float
-    tolerance: float
+    reference: float = math.nan
+    tolerance: float = math.nan
     relative: bool = False
     source: str = ""
     unit: str = ""
+    kind: str = CHECKED
+    reason: str = ""
+
+    def __post_init__(self):
+        if self.kind not in KINDS:
+            raise ValueError(f"figure {self.name}: kind {self.kind!r} is not one of {KINDS}")
+        self.value = float(self.value)
+        if self.kind != UNCHECKED and not math.isfinite(self.reference):
+            self.kind = UNCHECKED
+            self.reason = self.reason or "no reference at these parameters"
+        if self.kind == UNCHECKED:
+            if not self.reason:
+                raise ValueError(f"figure {self.name}: an unchecked figure needs its reason")
+            return
+        if not (math.isfinite(self.tolerance) and self.tolerance >= 0.0):
+            raise ValueError(
+                f"figure {self.name}: tolerance {self.tolerance!r} must be finite and >= 0 "
+                "(a band that cannot fail is not a check: make it unchecked with a reason)"
+            )
+
+    @classmethod
+    def unchecked(cls, name: str, value: float, reason: str, source: str = "", unit: str = ""):
+        """A figure reported without a check, and why."""
+        return cls(name, value, source=source, unit=unit, kind=UNCHECKED, reason=reason)
+
+    @classmethod
+    def self_check(cls, name, value, reference, tolerance, relative=False, source="", unit=""):
+        """A figure compared with another result of the code itself."""
+        return cls(name, value, reference, tolerance, relative, source, unit, kind=SELF_CHECK)
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Figure:
+        """The figure of a summary.json entry (null numbers read as NaN)."""
+        from dataclasses import fields
+
+        def num(v):
+            return math.nan if v is None else v
+
+        kw = {f.name: d[f.name] for f in fields(cls) if f.name in d}
+        for k in ("value", "reference", "tolerance"):
+            kw[k] = num(kw.get(k))
+        if kw.get("kind", CHECKED) == UNCHECKED and not kw.get("reason"):
+            kw["reason"] = "not recorded"
+        return cls(**kw)
 
     @property
     def error(self) -> float:
+        if self.kind == UNCHECKED:
+            return math.nan
         err = abs(self.value - self.reference)
         return err / abs(self.reference) if self.relative and self.reference != 0 else err
 
     @property
     def checked(self) -> bool:
-        """Whether there is a reference to check against (NaN: none at these parameters)."""
-        return math.isfinite(self.reference)
+        """Whether the figure counts in the verdict (checked against a reference)."""
+        return self.kind == CHECKED
 
     @property
-    def passed(self) -> bool:
-        return bool(self.checked and math.isfinite(self.value) and self.error <= self.tolerance)
+    def within(self) -> bool | None:
+        """Whether the value lies in the band (None for an unchecked figure)."""
+        if self.kind == UNCHECKED:
+            return None
+        return bool(math.isfinite(self.value) and self.error <= self.tolerance)
+
+    @property
+    def passed(self) -> bool | None:
+        """PASS/FAIL of a checked figure; None for the other kinds."""
+        return self.within if self.kind == CHECKED else None
+
+    @property
+    def status(self) -> str:
+        """``PASS``, ``FAIL``, ``SELF-OK``, ``SELF-OFF`` or ``UNCHECKED``."""
+        if self.kind == CHECKED:
+            return "PASS" if self.passed else "FAIL"
+        if self.kind == SELF_CHECK:
+            return "SELF-OK" if self.within else "SELF-OFF"
+        return "UNCHECKED"
 
     def as_dict(self) -> dict:
+        """The figure for summary.json: strict JSON, non-finite numbers as null with a reason."""
         d = asdict(self)
         d["error"] = self.error
         d["checked"] = self.checked
         d["passed"] = self.passed
+        d["within"] = self.within
+        d["status"] = self.status
+        if not math.isfinite(self.value) and not d["reason"]:
+            d["reason"] = "the run gave a non-finite value"
+        for k in ("value", "reference", "tolerance", "error"):
+            if not math.isfinite(d[k]):
+                d[k] = None
         return d
+
+    def line(self) -> str:
+        """One line for the terminal and reports."""
+        value = f"{self.value:.6g}" if math.isfinite(self.value) else "n/a"
+        unit = f" {self.unit}" if self.unit else ""
+        if self.kind == UNCHECKED:
+            return f"[ -- ] {self.name} = {value}{unit} (unchecked: {self.reason})"
+        tol = f"{self.tolerance:.3g}{' rel' if self.relative else ''}"
+        src = f"; {self.source}" if self.source else ""
+        if self.kind == SELF_CHECK:
+            return (
+                f"[SELF] {self.name} = {value}{unit} (self-check, "
+                f"{'within' if self.within else 'OUTSIDE'} {self.reference:.6g} ± {tol}{src})"
+            )
+        ref = f"reference {self.reference:.6g} ± {tol}{src}"
+        return f"[{self.status}] {self.name} = {value}{unit} ({ref})"
 
 
 class Case:

@@ -27,7 +27,7 @@ from ..config import Param
 from ..core import rng as _rng
 from ..core.kernels import kernels
 from ..errors import ConfigError
-from ..io.atomic import write_json
+from ..io.atomic import save_figure, write_json
 from ..meanfield.exact import dam_break, front_positions, ritter, valid_until
 from ..meanfield.sph_euler import FORMS, SPHEuler, dam_break_particles
 from ..meanfield.vlasov import (
@@ -415,14 +415,19 @@ class MeanFieldConvergence(Case):
         drift = float(np.max(d["energy_drift_max"])) if "energy_drift_max" in d else math.nan
         dt_eps = _max_dt(d) / res["n_study"]["eps"]
         return [
-            Figure(
+            # the N-study's errors are measured against the code's own large lattice
+            # (n_ref), not an exact solution: a self-check of the rates Theorem 1 predicts
+            Figure.self_check(
                 "rate_random", rnd["rate"], 0.5, 0.1,
                 source="Theorem 1 with iid initial samples: O(N^-1/2) fluctuations "
-                "(Braun & Hepp 1977); errors averaged over seeds and test functions",
+                "(Braun & Hepp 1977); errors against the code's N = "
+                f"{res['n_study']['reference_N']} lattice, averaged over "
+                "seeds and test functions",
             ),
-            Figure(
+            Figure.self_check(
                 "rate_lattice", lat["rate"], 2.0, 0.3,
-                source="midpoint quadrature of the smooth Lagrangian map (2-20): O(N^-2)",
+                source="midpoint quadrature of the smooth Lagrangian map (2-20): O(N^-2); "
+                "errors against the code's own reference lattice",
             ),
             Figure(
                 "rate_eps", eps["rate"], 0.9, 0.2,
@@ -479,7 +484,7 @@ class MeanFieldConvergence(Case):
         ax.legend(fontsize=7)
         fig.tight_layout()
         path = run.plots / "convergence.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]
 
@@ -663,7 +668,7 @@ class SPHEuler1D(Case):
         ax.legend()
         fig.tight_layout()
         path = run.plots / "dam_break.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]
 

@@ -215,9 +215,17 @@ class MovingCylinder(Case):
             ),
         ]
         if run.config["slip"] != "free-slip":
-            for fig in figs:
-                fig.source += "; no-slip: the boundary layer's drag adds to it, not validated"
-                fig.tolerance = math.inf
+            # potential flow is the reference of a slip wall only
+            figs = [
+                Figure.unchecked(
+                    f.name,
+                    f.value,
+                    "no reference with a no-slip wall: the boundary layer's drag adds to the "
+                    "added mass (potential flow is the reference of --slip free-slip)",
+                    source=f.source,
+                )
+                for f in figs
+            ]
         R = self.R
         return figs + wall_figures(
             run, Circle([0.0, 0.0], R), 1, R / run.config["nr"],
@@ -327,8 +335,8 @@ class SpinUp(Case):
             f"ratio over t in [{self.window[0]:g}, {self.window[1]:g}]"
         )
         if not sel.any():
-            return [Figure("moment_ratio", math.nan, math.nan, math.nan,
-                           source="unchecked: the run ends before the window; " + src)]  # fmt: skip
+            return [Figure.unchecked("moment_ratio", math.nan,
+                                     "the run ends before the window", source=src)]  # fmt: skip
         ref = spin_up_moment(t[sel], self.R1, self.R2, nu, self.omega)
         ratio = float(np.mean(np.asarray(d["inner_moment"])[sel] / ref))
         R = self.R1

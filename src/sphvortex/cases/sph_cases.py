@@ -37,6 +37,7 @@ from ..config import Param
 from ..core.geometry import Rectangle
 from ..core.kernels import kernels
 from ..errors import ConfigError
+from ..io.atomic import save_figure
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import KINDS
@@ -90,7 +91,7 @@ class TaylorGreen(Case):
     schemes = {"sph": _scheme_names}
     params = (
         Param("nx", 50, "particles per side (N about nx^2)", int, low=12, high=4000),
-        Param("re", 100.0, "Reynolds number U L / nu", float, low=0.0, low_open=True),
+        Param("re", 100.0, "Reynolds number U L / nu", float, 1.0, 1e7),
         Param("lattice", "hex", "initial lattice", str, choices=KINDS),
         Param("p0", 0.0, "background pressure p0 of (3-1) [rho0 U^2]", float, low=0.0),
         Param("mach", 0.1, "Mach number U / c0", float, 0.0, 0.5, low_open=True),
@@ -237,7 +238,7 @@ class TaylorGreen(Case):
         ax.set_title(f"particles at t = {tl:.3g}")
         fig.tight_layout()
         path = run.plots / "taylor_green.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]
 
@@ -280,7 +281,7 @@ class Hydrostatic(Case):
     params = (
         Param("nx", 20, "particles over the depth H", int, low=8, high=2000),
         Param("width", 1.0, "tank width / H", float, 0.25, 20.0),
-        Param("re", 200.0, "sqrt(g H) H / nu", float, low=0.0, low_open=True),
+        Param("re", 200.0, "sqrt(g H) H / nu", float, 1.0, 1e7),
         Param("mach", 0.1, "sqrt(g H) / c0", float, 0.0, 0.5, low_open=True),
     )
     defaults = {"tf": 5.0, "cfl": 1.5, "output_dt": 0.5}
@@ -867,9 +868,15 @@ class Cavity(Case):
                    source=src % "II (v on y = 0.5)"),
         ]  # fmt: skip
         if re not in self.tables:
-            for fig in figs:
-                fig.source += f" (the run has Re = {cfg['re']:g}: reference does not apply)"
-                fig.value = float("nan")
+            tables = " and ".join(f"{k:g}" for k in sorted(self.tables))
+            figs = [
+                Figure.unchecked(
+                    f.name,
+                    float("nan"),
+                    f"no reference at Re = {cfg['re']:g} (Ghia et al. tabulate Re = {tables})",
+                )
+                for f in figs
+            ]
         return figs
 
     def plot(self, run):
@@ -911,6 +918,6 @@ class Cavity(Case):
         axes[2].set_title("particles")
         fig.tight_layout()
         path = run.plots / "cavity.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]

@@ -24,6 +24,7 @@ import numpy as np
 from ..config import Param
 from ..core.geometry import Rectangle
 from ..errors import ConfigError
+from ..io.atomic import save_figure
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
@@ -264,7 +265,7 @@ class ChannelFlow(Case):
         ax.set_title(f"fluid (o), inflow (s), outflow (^) at t = {float(attrs['t']):.3g}")
         fig.tight_layout()
         path = run.plots / "channel_flow.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]
 
@@ -354,11 +355,24 @@ class AcousticPulse(ChannelFlow):
             f"max |p - p0| for {t_gone:.3g} < t < {t_back:.3g} over max before {0.7 * t_hit:.3g} "
             f"(pulse through the {side}, {cfg['acoustics']}; c0 = {c0:g})"
         )
-        tol = self.tol if cfg["acoustics"] == "non-reflecting" else math.inf
-        return [
-            Figure("reflection_coefficient", r, 0.0, tol, source=src),
-            _lost(d),
-        ]
+        if not math.isfinite(r):
+            fig = Figure.unchecked(
+                "reflection_coefficient",
+                r,
+                f"the run ends before the reflected pulse is measured (t > {t_gone:.3g} needed)",
+                source=src,
+            )
+        elif cfg["acoustics"] != "non-reflecting":
+            fig = Figure.unchecked(
+                "reflection_coefficient",
+                r,
+                "a reflecting boundary has no target (it is the comparison for "
+                "--acoustics non-reflecting)",
+                source=src,
+            )
+        else:
+            fig = Figure("reflection_coefficient", r, 0.0, self.tol, source=src)
+        return [fig, _lost(d)]
 
     def plot(self, run):
         """``pulse.png``: the largest pressure perturbation in the fluid over time."""
@@ -380,6 +394,6 @@ class AcousticPulse(ChannelFlow):
         ax.set_title(f"pulse {run.config['direction']}, {run.config['acoustics']} boundaries")
         fig.tight_layout()
         path = run.plots / "pulse.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]

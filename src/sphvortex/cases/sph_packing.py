@@ -29,6 +29,7 @@ from ..core.geometry import Circle, Rectangle
 from ..core.kernels import get_kernel, kernels
 from ..core.model import Model
 from ..errors import ConfigError
+from ..io.atomic import save_figure
 from ..sph.lattice import KINDS, fill
 from ..sph.packing import Packer, kernel_volumes, volume_spread
 from .base import Case, Figure, cases
@@ -231,33 +232,30 @@ class SPHPacking(Case):
                 2.0 * TARGET,
                 source="largest |V_i - mean| / mean; bound 2%; " + src,
             ),
-            Figure(
+            Figure.unchecked(
                 "lattice_volume_std",
                 lat.std,
-                0.0,
-                1.0,
-                source="unpacked lattice fill, reported for comparison (no target)",
+                "the unpacked lattice fill, reported for comparison with the packed one",
             ),
-            Figure(
+            Figure.unchecked(
                 "lattice_volume_max",
                 lat.max,
-                0.0,
-                1.0,
-                source="unpacked lattice fill, reported for comparison (no target)",
+                "the unpacked lattice fill, reported for comparison with the packed one",
             ),
-            Figure(
+            Figure.self_check(
                 "packed_over_lattice_std",
                 packed.std / lat.std if lat.std > 0 else math.nan,
                 0.0,
                 0.5,
-                source="packing at least halves the spread of the lattice",
+                source="against the code's own lattice fill: packing at least halves its spread",
             ),
-            Figure(
+            Figure.self_check(
                 "converged",
                 converged,
                 1.0,
                 0.0,
-                source=f"residual <= tol = {cfg['tol']:g} after {iters} iterations",
+                source=f"the packer's own flag: residual <= tol = {cfg['tol']:g} after {iters} "
+                "iterations",
             ),
             Figure(
                 "min_clearance",
@@ -297,7 +295,7 @@ class SPHPacking(Case):
             ax.set_title(f"{title}: V_i / dx^2")
         fig.colorbar(sc, ax=axes, shrink=0.8)
         path = run.plots / "packing.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]
 

@@ -41,9 +41,16 @@ from ..config import Param
 from ..core.geometry import Circle
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
+from ..io.atomic import save_figure
 from .base import Case, Figure, cases
 
 _CORES = tuple(cores)
+
+#: a shedding figure (St, mean Cd, Cl amplitude) is checked only over at least this
+#: many saturated lift periods (see sphvortex.post.signals.saturated_periods)
+MIN_SATURATED_PERIODS = 4
+#: how close a period's length and amplitude must be to the last one's to be saturated
+SATURATION_TOLERANCE = 0.1
 
 
 def _diffusion_names() -> tuple[str, ...]:
@@ -495,7 +502,7 @@ class CylinderFlow(Case):
             ax.legend(fontsize=7)
         fig.tight_layout()
         out = run.plots / "forces.png"
-        fig.savefig(out, dpi=110)
+        save_figure(fig, out)
         plt.close(fig)
         return [out]
 
@@ -544,7 +551,7 @@ class CylinderFlow(Case):
         axes[2].set_title("wall vorticity")
         fig.tight_layout()
         out = run.plots / "wake.png"
-        fig.savefig(out, dpi=110)
+        save_figure(fig, out)
         plt.close(fig)
         return [out]
 
@@ -581,7 +588,7 @@ class ImpulsiveCylinder(CylinderFlow):
     methods = ("vm",)
     schemes = {"vm": ("viscous",)}
     params = (
-        Param("re", 1000.0, "Reynolds number UD/ν", float, low=0.0, low_open=True),
+        Param("re", 1000.0, "Reynolds number UD/ν", float, 1.0, 1e7),
         _RES,
         *_vm_params(drop_tol=1e-6),
     )
@@ -659,13 +666,18 @@ class ImpulsiveCylinder(CylinderFlow):
         m, ref = self.early(d, cfg)
         src = "leading order 4√(2π/(Re T)), half friction (Bar-Lev & Yang 1975)"
         figs = []
+        lo, hi = self.window
         for col in ("cd", "cd_pressure", "cd_friction", "cd_impulse"):
-            err = np.abs(d[col][m] / ref[col][m] - 1.0) if np.any(m) else np.array([np.nan])
-            figs.append(
-                Figure(
-                    f"{col}_early_max_rel_error", float(err.max()), 0.0, self.tolerance, source=src
+            name = f"{col}_early_max_rel_error"
+            if not np.any(m):
+                figs.append(
+                    Figure.unchecked(
+                        name, math.nan, f"the run has no step in the window {lo:g} <= T <= {hi:g}"
+                    )
                 )
-            )
+                continue
+            err = np.abs(d[col][m] / ref[col][m] - 1.0)
+            figs.append(Figure(name, float(err.max()), 0.0, self.tolerance, source=src))
         # compare at one time, t - dt/2: the friction of a row is at t, so average it with
         # the previous row's
         f_mid = 0.5 * (d["cd_friction"] + np.concatenate([[np.nan], d["cd_friction"][:-1]]))
@@ -673,12 +685,12 @@ class ImpulsiveCylinder(CylinderFlow):
         dif = np.abs(d["cd_impulse"][m] / wall[m] - 1.0) if np.any(m) else np.array([np.nan])
         c = d["circulation"]
         figs += [
-            Figure(
+            Figure.self_check(
                 "cd_impulse_vs_wall_stress",
                 float(dif.max()),
                 0.0,
                 self.impulse_tolerance,
-                source="two independent routes: (3-20)-(3-22) and -ρ dI/dt",
+                source="the code's two load routes: wall stress (3-20)-(3-22) against -ρ dI/dt",
             ),
             Figure(
                 "circulation_drift",
@@ -738,7 +750,7 @@ class Cylinder(CylinderFlow):
     #: SPH steps by its CFL condition and cannot start impulsively
     method_defaults = {"sph": {"dt": None, "cfl": 1.5, "start": "smooth", "start_time": 2.0}}
     params = (
-        Param("re", 140.0, "Reynolds number UD/ν", float, low=0.0, low_open=True),
+        Param("re", 140.0, "Reynolds number UD/ν", float, 1.0, 1e7),
         Param(
             "resolution",
             None,
@@ -1017,27 +1029,39 @@ class Cylinder(CylinderFlow):
             ax.set_title(title)
         fig.tight_layout()
         out = run.plots / "wake.png"
-        fig.savefig(out, dpi=110)
+        save_figure(fig, out)
         plt.close(fig)
         return [out]
 
     def summary(self, run):
-        from ..post.signals import shedding
+        from ..post.signals import saturated_periods, shedding
 
         cfg = run.config
         d = run.diagnostics()
         ref = self.references(cfg["re"])
         # SPH: the drag without the background pressure's discrete share (loads)
         gauge = "cd_background" in d
+        periods = int(cfg["periods"])
+        # a Strouhal number is one of periodic shedding only over saturated periods
+        need = max(periods, MIN_SATURATED_PERIODS)
+        why = None
         try:
-            s = shedding(d["t"], d["cl"], d["cd"], periods=cfg["periods"])
+            s = shedding(d["t"], d["cl"], d["cd"], periods=periods)
             st, cd, cl = s.frequency * self.D / self.U, s.cd_mean, s.cl_amplitude
             if gauge:
                 cd_gauge = shedding(
-                    d["t"], d["cl"], d["cd"] - d["cd_background"], periods=cfg["periods"]
+                    d["t"], d["cl"], d["cd"] - d["cd_background"], periods=periods
                 ).cd_mean
-        except ConfigError:
+            n_sat = saturated_periods(d["t"], d["cl"], SATURATION_TOLERANCE)
+            if n_sat < need:
+                why = (
+                    f"the lift holds {n_sat} saturated periods (length and amplitude within "
+                    f"{100 * SATURATION_TOLERANCE:g} % of the last one's), {need} needed: "
+                    "the wake is not yet periodic, run longer"
+                )
+        except ConfigError as exc:
             st = cd = cl = cd_gauge = math.nan
+            why = str(exc).split(": ", 1)[-1]
         out = [
             Figure("strouhal", st, ref["st"], 0.05, True, "Williamson (1988) fit", "fD/U"),
             Figure("cd_mean", cd, ref["cd_mean"], 0.08, True, "2D simulations (Liu et al. 1998)"),
@@ -1050,6 +1074,8 @@ class Cylinder(CylinderFlow):
                 Figure("cd_mean_gauge", cd_gauge, ref["cd_mean"], 0.08, True,
                        "2D simulations (Liu et al. 1998); mean of cd - cd_background")
             )  # fmt: skip
+        if why is not None:
+            out = [Figure.unchecked(f.name, f.value, why, f.source, f.unit) for f in out]
         if cfg.get("method") == "sph":
             out.extend(self._sph_wall_figures(run))
         return out
@@ -1106,7 +1132,7 @@ class CylinderPair(Case):
     D = 1.0
     U = 1.0
     params = (
-        Param("re", 100.0, "Reynolds number UD/ν", float, low=0.0, low_open=True),
+        Param("re", 100.0, "Reynolds number UD/ν", float, 1.0, 1e7),
         Param("resolution", 64, "panels on each cylinder", int, low=8, high=20_000),
         Param(
             "arrangement",
@@ -1260,6 +1286,6 @@ class CylinderPair(Case):
         axes[1].legend(fontsize=8)
         fig.tight_layout()
         out = run.plots / "pair.png"
-        fig.savefig(out, dpi=110)
+        save_figure(fig, out)
         plt.close(fig)
         return [out]

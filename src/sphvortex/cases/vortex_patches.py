@@ -37,6 +37,7 @@ import numpy as np
 from ..config import Param
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
+from ..io.atomic import save_figure
 from .base import Case, Figure, cases
 
 _CORES = tuple(cores)
@@ -132,7 +133,7 @@ def _scatter_plot(run, title: str, aspect_box: float) -> list:
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(title, fontsize=9)
     path = run.plots / "particles.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return [path]
 
@@ -563,6 +564,6 @@ class LambOseenRandom(Case):
         ax.legend(fontsize=8)
         fig.tight_layout()
         path = run.plots / "vorticity_profile.png"
-        fig.savefig(path, dpi=110)
+        save_figure(fig, path)
         plt.close(fig)
         return [path]

@@ -23,6 +23,7 @@ arrays; rows of a split group are in rank order, each carrying its ``id``
 
 from __future__ import annotations
 
+import io
 import uuid
 from pathlib import Path
 
@@ -30,7 +31,8 @@ import h5py
 import numpy as np
 
 from ..core.parallel import RankRows
-from .atomic import atomic_path
+from ..errors import ConfigError
+from .atomic import write_bytes
 
 __all__ = ["RankRows", "read_snapshot", "write_ranked", "write_snapshot"]
 
@@ -103,23 +105,27 @@ def write_ranked(path: str | Path, groups: dict, attrs: dict, comm) -> None:
     token = comm.bcast(uuid.uuid4().hex if comm.root else None)
     mine = rank_file(path, comm.rank)
     mine.parent.mkdir(parents=True, exist_ok=True)
-    with atomic_path(mine) as tmp:
-        with h5py.File(tmp, "w") as h5:
-            h5.attrs["rank"], h5.attrs["ranks"], h5.attrs["token"] = comm.rank, comm.size, token
-            for name, arr in split.items():
-                h5.create_dataset(name, data=arr)
+
+    def rows(h5):
+        h5.attrs["rank"], h5.attrs["ranks"], h5.attrs["token"] = comm.rank, comm.size, token
+        for name, arr in split.items():
+            h5.create_dataset(name, data=arr)
+
+    _write_h5(mine, rows)
     # gathered after every rank's file is complete: the index never points at a partial file
     shapes = comm.gather({k: (v.shape, v.dtype.str) for k, v in split.items()})
     if not comm.root:
         return
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w") as h5:
-            for k, v in attrs.items():
-                h5.attrs[k] = v
-            h5.attrs["ranks"], h5.attrs["rank_token"] = comm.size, token
-            _write_groups(h5, rest)
-            for name in split:
-                _virtual(h5, name, path, [s[name] for s in shapes])
+
+    def index(h5):
+        for k, v in attrs.items():
+            h5.attrs[k] = v
+        h5.attrs["ranks"], h5.attrs["rank_token"] = comm.size, token
+        _write_groups(h5, rest)
+        for name in split:
+            _virtual(h5, name, path, [s[name] for s in shapes])
+
+    _write_h5(path, index)
     for stale in rank_files(path):
         # left by an earlier run of this name on more ranks
         if int(stale.stem.rsplit(".r", 1)[1]) >= comm.size:
@@ -179,20 +185,47 @@ def _read_groups(node, folder=None, seen=None) -> dict:
     return out
 
 
+def _write_h5(path: Path, fill) -> None:
+    """An HDF5 file built in memory by ``fill(h5)``, then written atomically and durably.
+
+    Built in memory, a full disk or a file-size limit surfaces as one
+    ``OSError`` of the plain write, naming the file, and never as HDF5's
+    errors from inside a half-written file.
+    """
+    buf = io.BytesIO()
+    with h5py.File(buf, "w") as h5:
+        fill(h5)
+    write_bytes(path, buf.getvalue())
+
+
 def write_snapshot(path: str | Path, groups: dict, attrs: dict) -> None:
     """Write one snapshot atomically."""
-    with atomic_path(path) as tmp:
-        with h5py.File(tmp, "w") as h5:
-            for k, v in attrs.items():
-                h5.attrs[k] = v
-            _write_groups(h5, groups)
+
+    def fill(h5):
+        for k, v in attrs.items():
+            h5.attrs[k] = v
+        _write_groups(h5, groups)
+
+    _write_h5(Path(path), fill)
 
 
 def read_snapshot(path: str | Path) -> tuple[dict, dict]:
-    """``(attrs, groups)`` of a snapshot or checkpoint file."""
-    with h5py.File(path, "r") as h5:
-        attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in h5.attrs.items()}
-        return attrs, _read_groups(h5, Path(path).parent)
+    """``(attrs, groups)`` of a snapshot or checkpoint file.
+
+    Raises
+    ------
+    ConfigError
+        Named after the file, when it is missing, truncated or not HDF5.
+    """
+    try:
+        with h5py.File(path, "r") as h5:
+            attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in h5.attrs.items()}
+            return attrs, _read_groups(h5, Path(path).parent)
+    except (OSError, KeyError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError(
+            str(path), f"unreadable file (truncated or not HDF5?): {reason}"
+        ) from None
 
 
 def remove_ranked(path: str | Path) -> None:

@@ -10,6 +10,7 @@ from pyevtk.hl import gridToVTK, pointsToVTK
 from pyevtk.vtk import VtkGroup
 
 from ..core.parallel import RankRows
+from .atomic import atomic_path
 
 
 def _point_arrays(arrays: dict, n: int) -> dict:
@@ -33,7 +34,18 @@ def write_vtu(stem: Path, x: np.ndarray, arrays: dict) -> Path:
     n = x.shape[0]
     coords = [np.ascontiguousarray(x[:, c]) if c < x.shape[1] else np.zeros(n) for c in range(3)]
     data = _point_arrays(arrays, n)
-    return Path(pointsToVTK(str(stem), *coords, data=data or None))
+    return _atomic_evtk(
+        Path(f"{stem}.vtu"), lambda tmp: pointsToVTK(tmp, *coords, data=data or None)
+    )
+
+
+def _atomic_evtk(path: Path, write) -> Path:
+    """Run pyevtk's ``write(stem)`` (which appends the suffix itself) atomically onto ``path``."""
+    import os
+
+    with atomic_path(path) as tmp:
+        os.replace(write(str(tmp)), tmp)
+    return path
 
 
 def write_collection(vtk_dir: Path, entries: list[tuple], name: str) -> Path:
@@ -42,14 +54,19 @@ def write_collection(vtk_dir: Path, entries: list[tuple], name: str) -> Path:
     Entries of one time with different ``part`` numbers are the pieces of
     one dataset (a distributed run's ranks); ParaView reads them as blocks.
     """
-    stem = vtk_dir / name
-    group = VtkGroup(str(stem))
-    for t, path, *part in entries:
-        group.addFile(
-            filepath=str(Path(path).resolve()), sim_time=float(t), part=str(part[0] if part else 0)
-        )
-    group.save()
-    return stem.with_suffix(".pvd")
+
+    def write(stem):
+        group = VtkGroup(stem)
+        for t, path, *part in entries:
+            group.addFile(
+                filepath=str(Path(path).resolve()),
+                sim_time=float(t),
+                part=str(part[0] if part else 0),
+            )
+        group.save()
+        return stem + ".pvd"
+
+    return _atomic_evtk(vtk_dir / f"{name}.pvd", write)
 
 
 def snapshot_to_vtk(vtk_dir: Path, stem: str, groups: dict, rank: int | None = None) -> dict:
@@ -150,6 +167,9 @@ def convert_fields(run, model, grid: tuple[np.ndarray, np.ndarray]) -> list[Path
         write_snapshot(
             h5_dir / f"{snap.stem}.h5", {"fields": {"x": gx, "y": gy, **shaped}}, {"t": t}
         )
-        path = gridToVTK(str(vtk_dir / f"{snap.stem}_grid"), gx, gy, np.zeros(1), pointData=data)
-        entries.append((t, Path(path)))
+        path = _atomic_evtk(
+            vtk_dir / f"{snap.stem}_grid.vtr",
+            lambda tmp, data=data: gridToVTK(tmp, gx, gy, np.zeros(1), pointData=data),
+        )
+        entries.append((t, path))
     return [write_collection(vtk_dir, entries, f"{run.case_name}_grid")] if entries else []

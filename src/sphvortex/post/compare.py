@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
+from ..io.atomic import save_figure, write_text
 
 __all__ = ["STUDIES", "compare", "study_runs"]
 
@@ -40,11 +41,11 @@ STUDIES = {
             "--dt",
             "0.1",
             "--tf",
-            "40",
+            "50",
             "--output-dt",
             "10",
             "--periods",
-            "5",
+            "4",
         ),
         "sph": ("--resolution", "10", "--tf", "10", "--output-dt", "5"),
     },
@@ -179,7 +180,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
     axes[0].set_title(f"cylinder, Re = {re:g}: loads of both methods")
     fig.tight_layout()
     written.append(out / "forces.png")
-    fig.savefig(written[-1], dpi=110)
+    save_figure(fig, written[-1])
     plt.close(fig)
 
     # -- Figure 3: vorticity fields side by side, one colour scale
@@ -216,7 +217,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
             ax.set_title(f"{_STYLE.get(method, ('', method))[1]}: vorticity at t = {t:.4g} D/U")
         fig.tight_layout()
         written.append(out / "vorticity.png")
-        fig.savefig(written[-1], dpi=110)
+        save_figure(fig, written[-1])
         plt.close(fig)
 
     # -- Figure 4: the vortex method's wake over the whole domain at two times
@@ -244,7 +245,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
             ax.set_title(title, fontsize=9)
         fig.tight_layout()
         written.append(out / "vm_wake.png")
-        fig.savefig(written[-1], dpi=110)
+        save_figure(fig, written[-1])
         plt.close(fig)
         break
 
@@ -265,7 +266,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
         ax.set_title(f"SPH: the {k} oldest particles by creation id, t = {t:.4g} D/U")
         fig.tight_layout()
         written.append(out / "streakline.png")
-        fig.savefig(written[-1], dpi=110)
+        save_figure(fig, written[-1])
         plt.close(fig)
         break
 
@@ -312,30 +313,69 @@ def compare(run_dirs, out_dir) -> list[Path]:
     ]
     lines += [f"![{p.stem}]({p.name})" for p in written]
     written.append(out / "report.md")
-    written[-1].write_text("\n".join(lines) + "\n")
+    write_text(written[-1], "\n".join(lines) + "\n")
     return written
 
 
 def study_runs(re: float, study: str, out_dir) -> list[tuple[Path, list[str]]]:
     """``(run directory, argv of sphvortex run)`` per method of a study at ``re``.
 
-    A completed run directory is reused as it is, an unfinished one continued
-    from its latest checkpoint.
+    A completed run of the same study (case, method, Re and the study's
+    options) is reused as it is (empty argv), an unfinished one continued
+    from its latest checkpoint. A directory holding any other run is left
+    alone: the study runs into the next free ``METHOD-K`` beside it, and a
+    line says why.
     """
     import json
+    import tomllib
 
     if study not in STUDIES:
         raise ConfigError("study", f"got {study!r}; allowed: {', '.join(STUDIES)}")
     out = []
     for method, opts in STUDIES[study].items():
-        d = Path(out_dir) / method
-        argv = ["cylinder", "--method", method, "--re", f"{re:g}", *opts, "-d", str(d)]
-        info = d / "run.json"
-        if info.is_file():
+        base = Path(out_dir) / method
+        d, k = base, 1
+        while True:
+            argv = ["cylinder", "--method", method, "--re", f"{re:g}", *opts, "-d", str(d)]
+            saved = d / "config.toml"
+            if not saved.is_file() and not (d / "run.json").is_file():
+                break
             try:
-                done = json.loads(info.read_text()).get("completed", False)
+                cfg = tomllib.loads(saved.read_text())
+                done = json.loads((d / "run.json").read_text()).get("completed", False)
             except (OSError, ValueError):
-                done = False
-            argv = [] if done else ["cylinder", "--restart", "latest", "-d", str(d)]
+                cfg, done = {}, False
+            why = _mismatch(cfg, method, re, opts)
+            if why is None:
+                argv = [] if done else ["cylinder", "--restart", "latest", "-d", str(d)]
+                break
+            k += 1
+            nxt = base.with_name(f"{method}-{k}")
+            print(f"compare: {d} holds another run ({why}): using {nxt}")
+            d = nxt
         out.append((d, argv))
     return out
+
+
+def _mismatch(cfg: dict, method: str, re: float, opts) -> str | None:
+    """Why the saved configuration ``cfg`` is not the study's run, or None."""
+    want = {"case": "cylinder", "method": method, "re": float(re)}
+    flags = list(opts)
+    i = 0
+    while i < len(flags):
+        name = flags[i].lstrip("-").replace("-", "_")
+        if i + 1 < len(flags) and not flags[i + 1].startswith("--"):
+            want[name] = flags[i + 1]
+            i += 2
+        else:
+            want[name] = True
+            i += 1
+    for name, value in want.items():
+        have = cfg.get(name)
+        try:
+            same = float(have) == float(value) if not isinstance(value, bool) else have is value
+        except (TypeError, ValueError):
+            same = str(have) == str(value)
+        if not same:
+            return f"{name} = {have!r}, the study's {value!r}"
+    return None

@@ -10,6 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
+from ..io.atomic import save_figure
+
 
 def diagnostics_plot(run, time_unit: str = "") -> Path | None:
     """``plots/diagnostics.png``: every diagnostics column against t."""
@@ -33,6 +35,6 @@ def diagnostics_plot(run, time_unit: str = "") -> Path | None:
         left=0.06, right=0.98, bottom=0.5 / (2.6 * nrow), top=1 - 0.6 / (2.6 * nrow), hspace=0.55
     )
     path = run.plots / "diagnostics.png"
-    fig.savefig(path, dpi=110)
+    save_figure(fig, path)
     plt.close(fig)
     return path

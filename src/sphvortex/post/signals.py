@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import ConfigError
 
-__all__ = ["Shedding", "shedding", "upward_crossings"]
+__all__ = ["Shedding", "saturated_periods", "shedding", "upward_crossings"]
 
 
 @dataclass(frozen=True)
@@ -157,6 +157,38 @@ def shedding(t, cl, cd=None, periods: int = 10) -> Shedding:
         cl_rms=float(rms),
         cd_mean=cd_mean,
     )
+
+
+def saturated_periods(t, cl, rel: float = 0.1) -> int:
+    r"""Number of trailing full lift periods that belong to a saturated oscillation.
+
+    Counted back from the last full period (between upward crossings of
+    :math:`C_l - \overline{C_l}`, found as in :func:`shedding`): a period
+    counts while its length and its half peak-to-peak amplitude are both
+    within ``rel`` of the last period's. A wake still growing towards its
+    limit cycle, or noise about a symmetric wake (irregular spacing), gives
+    few such periods, so a Strouhal number measured on it is not one of
+    periodic shedding.
+    """
+    t = np.asarray(t, dtype=float)
+    cl = np.asarray(cl, dtype=float)
+    if t.size < 4:
+        return 0
+    half = t >= t[0] + 0.5 * (t[-1] - t[0])
+    fluctuation = cl - cl[half].mean()
+    crossings = upward_crossings(t, fluctuation, hysteresis=0.3 * fluctuation[half].std())
+    if crossings.size < 2:
+        return 0
+    lengths = np.diff(crossings)
+    amps = np.array(
+        [0.5 * np.ptp(cl[(t >= a) & (t <= b)]) for a, b in pairwise(crossings)], dtype=float
+    )
+    count = 0
+    for length, amp in zip(lengths[::-1], amps[::-1], strict=True):
+        if abs(length / lengths[-1] - 1.0) > rel or abs(amp / amps[-1] - 1.0) > rel:
+            break
+        count += 1
+    return count
 
 
 def _time_mean(t, y):
