@@ -27,8 +27,38 @@ def test_case_smoke(name, method, tmp_path):
     assert info["completed"] is True and info["steps"] == 3
     d = sv.RunDir(out).diagnostics()
     assert list(d["step"]) == [0, 1, 2, 3]
-    assert (out / "summary.json").is_file()
+    # strict JSON: a NaN or Infinity token would be refused here
+    summary = json.loads((out / "summary.json").read_text(), parse_constant=_no_constant)
+    _check_kinds(summary)
     # the diagnostics plot always, and every plot the case lists
     assert (out / "plots" / "diagnostics.png").is_file()
     for p in case().plot(sv.RunDir(out)):
         assert p.is_file() and p.stat().st_size > 1000, p
+
+
+def _no_constant(token):
+    raise ValueError(f"summary.json holds {token}: not strict JSON")
+
+
+def _check_kinds(summary: dict) -> None:
+    """Every figure is checked, self-check or unchecked, and says what it is."""
+    counts = {"checked": 0, "self-check": 0, "unchecked": 0}
+    for f in summary["figures"]:
+        counts[f["kind"]] += 1
+        if f["kind"] == "unchecked":
+            assert f["reason"] and f["passed"] is None and f["within"] is None, f
+            assert f["status"] == "UNCHECKED", f
+        else:
+            assert f["reference"] is not None and f["tolerance"] is not None, f
+            assert f["tolerance"] >= 0.0, f
+        if f["kind"] == "self-check":
+            assert f["passed"] is None and f["status"] in ("SELF-OK", "SELF-OFF"), f
+        if f["kind"] == "checked":
+            assert f["status"] == ("PASS" if f["passed"] else "FAIL"), f
+    for k, n in counts.items():
+        assert summary["counts"][k] == n
+    checked = [f for f in summary["figures"] if f["kind"] == "checked"]
+    if not summary["reached_tf"] or not checked:
+        assert summary["passed"] is None
+    else:
+        assert summary["passed"] is all(f["passed"] for f in checked)

@@ -4,8 +4,8 @@ Each trial runs ``sphvortex`` in a subprocess, breaks it (SIGKILL at a stage of
 a checkpoint write or at a random instant, a file-size limit, a full tmpfs),
 then continues with ``--restart latest`` and requires the diagnostics and the
 final snapshot to equal the uninterrupted run's bit for bit. The random-instant
-trials and the MPI trials are ``slow`` (``validation/fault_trials.py`` runs
-them and reports the counts).
+trials and the MPI trials (``tests/test_mpi.py``) are ``slow``: ``python -m
+pytest -m slow tests/test_faults.py tests/test_mpi.py -k kill`` runs them.
 """
 
 from __future__ import annotations
@@ -114,7 +114,11 @@ def test_kill_at_random_instants(reference, tmp_path):
             r = sphvortex("run", "sph-euler-1d", "--restart", "latest", "-d", run, "-q")
             assert r.returncode == 0, (k, r.stderr)
         assert_same(final_state(run), reference)
-    assert outcomes.count("killed") >= 20, outcomes
+    killed = outcomes.count("killed")
+    # every trial that reaches this line survived: resumed and ended bitwise
+    print(f"\nrandom-instant kills: {len(outcomes)} trials, {killed} killed mid-run, "
+          f"{len(outcomes)} ended bitwise as the uninterrupted run, 0 lost")  # fmt: skip
+    assert killed >= 20, outcomes
 
 
 def _limit_file_size(limit: int):

@@ -289,3 +289,46 @@ def test_serial_runs_do_not_import_mpi4py(tmp_path):
     )
     env = {k: v for k, v in os.environ.items() if not k.startswith(("PMI", "OMPI", "PMIX"))}
     subprocess.run([sys.executable, "-c", code], check=True, env=env)
+
+
+# ---- fault trials on 2 ranks: a kill -9 during a checkpoint write, then a restart ----
+
+FAULT_SPH = ["taylor-green", "--nx", "24", "--tf", "0.3", "--checkpoint-every", "5"]
+
+
+def _final_rows_and_state(run: Path):
+    snap = _last(run, "snapshots")
+    _, groups = read_snapshot(snap)
+    order = np.argsort(groups["fluid"]["id"])
+    return (run / "diagnostics.csv").read_text(), groups["fluid"]["x"][order], snap.name
+
+
+@pytest.mark.slow
+def test_kill_during_a_distributed_checkpoint_write_then_restart(tmp_path):
+    """A rank killed at each stage of its checkpoint write: the restart ends bitwise as
+    the uninterrupted 2-rank run (the previous checkpoint stays readable)."""
+    from sphvortex.io.atomic import FAULT_STAGES
+
+    ref = tmp_path / "ref"
+    r = _mpiexec(2, [*SPHVORTEX, "run", *FAULT_SPH, "--no-progress", "-q", "-d", str(ref)])
+    assert r.returncode == 0, r.stderr
+    want = _final_rows_and_state(ref)
+    survived = 0
+    for stage in FAULT_STAGES:
+        d = tmp_path / stage
+        r = _mpiexec(
+            2,
+            [*SPHVORTEX, "run", *FAULT_SPH, "--no-progress", "-q", "-d", str(d)],
+            env={"SPHVORTEX_FAULT": f"{stage}:4"},
+        )
+        assert r.returncode != 0, stage
+        r = _mpiexec(
+            2,
+            [*SPHVORTEX, "run", "taylor-green", "--restart", "latest", "--no-progress", "-q",
+             "-d", str(d)],
+        )  # fmt: skip
+        assert r.returncode == 0, (stage, r.stderr)
+        got = _final_rows_and_state(d)
+        assert got[0] == want[0] and np.array_equal(got[1], want[1]) and got[2] == want[2]
+        survived += 1
+    assert survived == len(FAULT_STAGES)

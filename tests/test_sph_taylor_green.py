@@ -105,3 +105,27 @@ def test_decay_error_at_t1_within_the_claimed_band(scheme, nx):
     case, model, t = _run_model(nx=nx, tf=1.0, scheme=scheme)
     decay, _ = case.errors(model.state["x"], model.state["u"], t, 100.0)
     assert decay <= case.band(scheme, nx)
+
+
+def test_measured_band_at_ci_size_checks_the_decay(tmp_path):
+    # nx = 16 to t = 1 has a measured band (mean + 3 sigma of the lattice-shifted repeats
+    # --seed 1..5, data/taylor_green_bands.csv); a fresh shift (--seed 6) is another draw
+    # of the same spread and must fall inside it
+    out = tmp_path / "tg"
+    assert main(["run", "taylor-green", "-q", "-d", str(out), "--nx", "16", "--seed", "6"]) == 0
+    figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
+    decay = figs["decay_error"]
+    assert decay["kind"] == "checked" and decay["passed"], decay
+    assert "mean + 3 sigma of 5 perturbed repeats at nx = 16" in decay["source"]
+    bands, _ = TaylorGreen.bands({"nx": 16, "scheme": "delta-plus"})
+    assert decay["tolerance"] == bands["decay_band"] < 0.05
+    # the band can fail: the unshifted hex lattice (--seed 0) puts particles on the
+    # stagnation points, and at nx = 16 its decay error is 36 %, far outside it
+    out0 = tmp_path / "tg0"
+    assert main(["run", "taylor-green", "-q", "-d", str(out0), "--nx", "16"]) == 0
+    fig0 = {f["name"]: f for f in json.loads((out0 / "summary.json").read_text())["figures"]}
+    assert fig0["decay_error"]["passed"] is False and fig0["decay_error"]["value"] > 0.2
+    # off the measured settings there is no band: unchecked, with the reason
+    assert TaylorGreen.bands({"nx": 17, "scheme": "delta-plus"})[0] is None
+    none, why = TaylorGreen.bands({"nx": 16, "scheme": "delta-plus", "re": 200.0})
+    assert none is None and "re = 100.0" in why

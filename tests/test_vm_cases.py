@@ -136,14 +136,20 @@ def test_cylinder_references():
 
 
 @pytest.mark.slow
-def test_cylinder_shedding_re140(tmp_path):
-    # the defaults are the validated setting (Re = 140, 128 panels, dt = 0.05, wake cut at
-    # 10 D, tU/D = 100): about an hour on one idle core; docs/validation.md has the figures
-    run = sv.run("cylinder", tmp_path / "shed", threads=1)
-    figs, passed = _figures(run)
-    assert figs["strouhal"]["passed"], figs["strouhal"]
-    assert figs["cd_mean"]["passed"], figs["cd_mean"]
-    assert passed
+def test_cylinder_shedding_re140_as_the_readme_claims(tmp_path):
+    # the README's headline run (Re = 140, 300 panels, dt = 0.05, tU/D = 100; about an hour
+    # on 2 cores), judged by the bands of its manifest entry: St within 0.2 % of
+    # Williamson's fit, mean Cd within 3.5 % of the 2D references
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "validation"))
+    import records
+
+    entry = next(e for e in records.load_manifest() if e.name == "vm-cylinder-re140-300-panels")
+    run = sv.run("cylinder", tmp_path / "shed", method="vm", re=140.0, resolution=300, dt=0.05)
+    summary = json.loads((run.path / "summary.json").read_text())
+    assert records.check_record(entry, {"summary": summary}) == []
 
 
 def test_cylinder_wake_after_impulsive_start(tmp_path):

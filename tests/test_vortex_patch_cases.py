@@ -146,6 +146,27 @@ def test_lamb_oseen_random_is_within_the_band(tmp_path):
     assert plot.name == "vorticity_profile.png" and plot.stat().st_size > 1000
 
 
+def test_random_walk_band_rejects_a_wrong_viscosity(tmp_path, monkeypatch):
+    # 4 standard errors of N walkers are 4/sqrt(N) of 4 nu t Gamma (r^2 of a 2D walk is
+    # 2 nu t chi^2_2: its standard deviation equals its mean). At N = 1600 the band is 10 %,
+    # so a walker diffusing with 1.2 nu (+20 %, 8 standard errors) must fail it.
+    kw = {"n": 1600, "tf": 0.1, "seed": 2, "diag_every": 100}
+    good = _figures(_run("lamb-oseen-random", tmp_path / "good", **kw))
+    assert good["angular_impulse_growth"]["passed"], good["angular_impulse_growth"]
+    case = type(sv.cases["lamb-oseen-random"]())
+    build = case.build
+
+    def too_diffusive(self, cfg):
+        model = build(self, cfg)
+        model.nu *= 1.2
+        return model
+
+    monkeypatch.setattr(case, "build", too_diffusive)
+    bad = _figures(_run("lamb-oseen-random", tmp_path / "bad", **kw))
+    f = bad["angular_impulse_growth"]
+    assert f["passed"] is False and f["value"] > f["reference"] + f["tolerance"], f
+
+
 def test_lamb_oseen_restart_is_bitwise(tmp_path):
     full, half = tmp_path / "full", tmp_path / "half"
     kw = {"n": 120, "tf": 0.3, "seed": 4, "post": False}

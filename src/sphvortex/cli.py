@@ -58,7 +58,9 @@ def _case_parser(case) -> argparse.ArgumentParser:
         help="continue from a checkpoint file, a run directory, or 'latest'",
     )
     ctl.add_argument(
-        "--overwrite", action="store_true", help="replace an unfinished run in the output directory"
+        "--overwrite",
+        action="store_true",
+        help="replace the run in the output directory (completed or not)",
     )
     ctl.add_argument("-q", "--quiet", action="store_true", help="warnings only on the terminal")
     ctl.add_argument(

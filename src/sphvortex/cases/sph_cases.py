@@ -103,17 +103,18 @@ class TaylorGreen(Case):
     defaults = {"tf": 1.0, "cfl": 1.5, "output_dt": 0.1}
     smoke_args = ("--nx", "16")
 
-    # Bands of the decay error at t = 1 (hex lattice, RK4, CFL 1.5), from
-    # measurements (benchmarks/bench_sph.py, the slow tests) with a margin:
-    # delta-plus 15% at nx = 25, 0.9% at 50, 0.36% at 100; delta 51%, 40%,
-    # 8.4%; plain 71%, 50%, 12.7%. Round-off-level changes of the code move
-    # these by about 0.2% at nx = 50 and 0.03% at nx = 100 (the particle
-    # motion is chaotic). The paper's scheme and delta-SPH alone disorder
-    # (particles cluster along the stretching directions): loose bands only.
-    _bands = {
-        "delta-plus": ((20, 0.2), (40, 0.015), (80, 0.005)),
-        "delta": ((20, 0.7), (40, 0.5), (80, 0.15)),
-        "plain": ((20, 0.85), (40, 0.6), (80, 0.2)),
+    #: the settings the measured bands hold for (validation/tg_bands.py)
+    BAND_SETTINGS = {
+        "re": 100.0,
+        "lattice": "hex",
+        "p0": 0.0,
+        "mach": 0.1,
+        "kernel": "gaussian",
+        "h_over_dx": None,
+        "tf": 1.0,
+        "cfl": 1.5,
+        "integrator": "rk4",
+        "dt": None,
     }
 
     U = 1.0
@@ -124,10 +125,34 @@ class TaylorGreen(Case):
         _check_scheme(cfg)
 
     @classmethod
-    def band(cls, scheme: str, nx: int) -> float:
-        """Claimed bound of the decay error at t = 1 for ``scheme`` at ``nx``."""
-        fits = [tol for n_min, tol in cls._bands.get(scheme, ()) if nx >= n_min]
-        return fits[-1] if fits else 1.0
+    def bands(cls, cfg: dict) -> tuple[dict | None, str]:
+        """The measured bands for a run's settings, or None and why there are none.
+
+        Bands are mean + 3 sigma of 5 perturbed repeats per scheme and nx
+        (``data/taylor_green_bands.csv``, made by ``validation/tg_bands.py``).
+        They hold at the measured nx only: the errors are not monotone in nx
+        (delta-plus: 1.1 % at 24, 1.5 % at 50), so no band is carried to
+        another resolution.
+        """
+        from .. import data
+
+        scheme = cfg.get("scheme") or cls.default_scheme
+        for name, want in cls.BAND_SETTINGS.items():
+            have = cfg.get(name, want)
+            if have != want:
+                return None, f"bands are measured at {name} = {want!r} only (this run: {have!r})"
+        rows = [r for r in data.read_csv("taylor_green_bands.csv") if r["scheme"] == scheme]
+        match = [r for r in rows if int(r["nx"]) == int(cfg["nx"])]
+        if not match:
+            measured = ", ".join(r["nx"] for r in rows) or "none"
+            return (
+                None,
+                f"no band measured for {scheme} at nx = {int(cfg['nx'])} (measured: {measured})",
+            )
+        row = match[0]
+        out = {k: float(row[k]) for k in ("decay_band", "l1_band", "ke_band")}
+        out["nx"], out["repeats"] = int(row["nx"]), int(row["repeats"])
+        return out, ""
 
     @classmethod
     def exact(cls, x, t, re):
@@ -144,9 +169,17 @@ class TaylorGreen(Case):
     def build(self, cfg):
         scheme = _check_scheme(cfg)
         lat = box_lattice([0.0, 0.0], [self.L, self.L], self.L / cfg["nx"], cfg["lattice"])
-        u, p = self.exact(lat.x, 0.0, cfg["re"])
+        x = lat.x
+        if cfg["seed"] != 0:
+            # a perturbed repeat: the lattice shifted by a random fraction of a spacing
+            # (periodic box, so the flow is the same and only its sampling changes)
+            from ..core.rng import sample_seed
+
+            shift = sample_seed(cfg["seed"], 1).uniform(0.0, self.L / cfg["nx"], 2)
+            x = np.mod(x + shift, self.L)
+        u, p = self.exact(x, 0.0, cfg["re"])
         p0 = cfg["p0"] * self.rho0 * self.U**2
-        fluid = Particles(lat.x, lat.volume, u=u, p=p + p0)
+        fluid = Particles(x, lat.volume, u=u, p=p + p0)
         params = {
             "nu": self.U * self.L / cfg["re"],
             "u_ref": self.U,
@@ -175,7 +208,7 @@ class TaylorGreen(Case):
         nx, re = int(cfg["nx"]), float(cfg["re"])
         t, f = _last_fluid(run)
         decay, l1 = self.errors(f["x"], f["u"], t, re)
-        band = self.band(scheme, nx)
+        bands, why = self.bands(cfg)
         src = f"exact Taylor-Green decay exp(-8 pi^2 t / Re) at t = {t:.4g}; {scheme}, nx = {nx}"
         d = run.diagnostics()
         ke0 = d["kinetic_energy"][0]
@@ -184,17 +217,26 @@ class TaylorGreen(Case):
         mass_drift = float(np.max(np.abs(d["mass"] - d["mass"][0])) / d["mass"][0])
         mom = float(np.max(np.hypot(d["momentum_x"], d["momentum_y"])))
         mom_scale = float(d["mass"][0]) * self.U
+        if bands is None:
+            errs = [
+                Figure.unchecked("decay_error", decay, why, src),
+                Figure.unchecked("l1_error", l1, why, src + " (L1 of |u|)"),
+                Figure.unchecked("kinetic_energy_ratio", float(ke_ratio), why,
+                                 "exact exp(-16 pi^2 t / Re)"),
+            ]  # fmt: skip
+        else:
+            how = (
+                f"; band: mean + 3 sigma of {bands['repeats']} perturbed repeats at nx = "
+                f"{bands['nx']} (data/taylor_green_bands.csv)"
+            )
+            errs = [
+                Figure("decay_error", decay, 0.0, bands["decay_band"], source=src + how),
+                Figure("l1_error", l1, 0.0, bands["l1_band"], source=src + " (L1 of |u|)" + how),
+                Figure("kinetic_energy_ratio", float(ke_ratio), ke_exact, bands["ke_band"], True,
+                       "exact exp(-16 pi^2 t / Re)" + how),
+            ]  # fmt: skip
         return [
-            Figure("decay_error", decay, 0.0, band, source=src),
-            Figure("l1_error", l1, 0.0, 2.0 * band, source=src + " (L1 of |u|)"),
-            Figure(
-                "kinetic_energy_ratio",
-                float(ke_ratio),
-                ke_exact,
-                2.0 * band,
-                True,
-                "exact exp(-16 pi^2 t / Re)",
-            ),
+            *errs,
             Figure("mass_drift", mass_drift, 0.0, 1e-14, source="mass is conserved exactly"),
             Figure(
                 "momentum",
@@ -669,7 +711,10 @@ class DamBreak(Case):
     a = 1.0
     g = 1.0
     rho0 = 1.0
-    #: mean relative deviation |Z - Z_exp| / Z_exp over the data with T <= T_end
+    #: mean relative deviation |Z - Z_exp| / Z_exp over the data with T <= T_end. The band
+    #: is widened to absorb a known error: the experiments' gate opens in a finite time,
+    #: so their fronts lag an instantaneous, inviscid release (measured 10-12 % at
+    #: nx = 20, docs/validation.md); 15 % holds that lag, not the scheme's accuracy.
     tol = 0.15
     refs = (
         ("martin_moyce_a2.25in", "dambreak_martin_moyce_a2.25in.csv"),
@@ -728,7 +773,9 @@ class DamBreak(Case):
                     0.0,
                     self.tol,
                     source=f"{data.source(fname)[1]}; mean |Z - Z_exp|/Z_exp over "
-                    f"{int(sel.sum())} points with T <= {T[-1]:.3g}",
+                    f"{int(sel.sum())} points with T <= {T[-1]:.3g}; band widened to 15 % to "
+                    "absorb a known error (the experiments' gate delays their front; the "
+                    "simulation's release is instantaneous)",
                 )
             )
         return figs

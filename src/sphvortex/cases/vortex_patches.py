@@ -504,11 +504,14 @@ class LambOseenRandom(Case):
         g2 = float(np.sum(g * g))
         src = "Lamb–Oseen ω = Γ exp(−r²/4νt)/(4πνt)"
         if t <= 0.0:
-            nan = math.nan
+            why = "the run has no snapshot after t = 0 (the profile is a point at t = 0)"
             return [
-                Figure("vorticity_profile_max_z", nan, 0.0, zt, source=src),
-                Figure("central_vorticity", nan, 0.0, 0.0, source=src),
-                Figure("angular_impulse_growth", nan, 0.0, 0.0, source=src),
+                Figure.unchecked(name, math.nan, why, src)
+                for name in (
+                    "vorticity_profile_max_z",
+                    "central_vorticity",
+                    "angular_impulse_growth",
+                )
             ]
         d2 = 4.0 * nu * t
         p = 1.0 / nbins

@@ -284,6 +284,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
     def line(label, values, ref="–"):
         lines.append(f"| {label} | " + " | ".join(values) + f" | {ref} |")
 
+    notes: list[str] = []
     line("resolution", [r["resolution"] for r in rows])
     line("particles at the end", [str(r["particles"]) for r in rows])
     line("steps", [str(r["steps"]) for r in rows])
@@ -300,7 +301,12 @@ def compare(run_dirs, out_dir) -> list[Path]:
         vals = []
         for r in rows:
             f = r["figs"].get(name)
-            vals.append(_fmt(f.value) if f is not None else "–")
+            if f is None:
+                vals.append("–")
+                continue
+            vals.append(f"{_fmt(f.value)} ({f.status})")
+            if f.kind == "unchecked":
+                notes.append(f"{r['method']} {label}: unchecked, {f.reason}")
         line(label, vals, _fmt(refs[key]))
     lines += [
         "",
@@ -308,7 +314,11 @@ def compare(run_dirs, out_dir) -> list[Path]:
         "(Liu, Zheng & Sung 1998, interpolated in Re), where the package has them "
         "(St for 50 <= Re <= 200, Cd and Cl for 100 <= Re <= 200; none at Re = 1000, where "
         "the real flow is three-dimensional). A dash: no reference at this Re, fewer than "
-        "the periods the shedding analysis needs (`--periods`), or no such column.",
+        "the periods the shedding analysis needs (`--periods`), or no such column. Each "
+        "figure's kind is in brackets: PASS/FAIL against the reference, UNCHECKED when the "
+        "run cannot measure it (its reason below).",
+        "",
+        *(f"- {n}" for n in notes),
         "",
     ]
     lines += [f"![{p.stem}]({p.name})" for p in written]
