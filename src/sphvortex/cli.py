@@ -32,6 +32,13 @@ class _Parser(argparse.ArgumentParser):
     """argparse with one-line errors (status 2) instead of a usage dump."""
 
     def error(self, message):
+        # an unknown option: name the closest known one
+        if message.startswith("unrecognized arguments:"):
+            from .registry import did_you_mean
+
+            first = message.split(":", 1)[1].split()[0]
+            opts = [o for o in self._option_string_actions if o.startswith("--")]
+            message += did_you_mean(first.split("=")[0], opts)
         raise ConfigError(self.prog, message)
 
 
@@ -74,7 +81,9 @@ def _case_parser(case) -> argparse.ArgumentParser:
 
 def _add_params(group, params: list[Param] | tuple[Param, ...]):
     for prm in params:
-        helptext = f"{prm.help} (default {prm.default}; {prm.describe_range()})"
+        # a default of None means "set by the method or the case": its help says how
+        default = "" if prm.default is None else f"default {prm.default}; "
+        helptext = f"{prm.help} ({default}{prm.describe_range()})"
         if prm.type is bool:
             group.add_argument(
                 prm.flag, dest=prm.name, action=argparse.BooleanOptionalAction, help=helptext

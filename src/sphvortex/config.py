@@ -206,6 +206,14 @@ def run_params(case) -> list[Param]:
         Param(
             "log_every", d.get("log_every", 100), "log line every N steps (no terminal)", int, low=1
         ),
+        Param(
+            "log_wall",
+            d.get("log_wall", 10.0),
+            "log line every W wall-clock seconds too (no terminal)",
+            float,
+            0.0,
+            low_open=True,
+        ),
         Param("vtk", d.get("vtk", False), "also write VTK (.pvd + .vtu) for ParaView", bool),
         Param("threads", d.get("threads", None), "numba threads", int, low=1, high=1024),
         Param("seed", d.get("seed", 0), "random seed", int, low=0, high=2**63 - 1),
@@ -276,6 +284,12 @@ def resolve(case, toml_values: dict | None = None, cli_values: dict | None = Non
                 raise ConfigError(
                     given[name], f"applies to --method {other} only (this run: --method {method})"
                 )
+    # a schedule the user gives replaces the case's default one of the other kind
+    for mine, other in (("pfreq", "output_dt"), ("output_dt", "pfreq"),
+                        ("checkpoint_every", "checkpoint_dt"),
+                        ("checkpoint_dt", "checkpoint_every")):  # fmt: skip
+        if mine in given and other not in given and cfg[mine] is not None:
+            cfg[other] = None
     out = {name: params[name].coerce(value) for name, value in cfg.items()}
     if out["pfreq"] is not None and out["output_dt"] is not None:
         raise ConfigError("pfreq", "give either --pfreq or --output-dt, not both")

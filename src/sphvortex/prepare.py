@@ -33,6 +33,7 @@ RESTART_MAY_CHANGE = frozenset(
         "keep_checkpoints",
         "diag_every",
         "log_every",
+        "log_wall",
         "vtk",
         "threads",
         "periods",

@@ -12,6 +12,16 @@ from typing import Any
 from .errors import ConfigError
 
 
+def did_you_mean(word, choices) -> str:
+    """``" (did you mean 'x'?)"`` for the closest of ``choices``, or ``""``."""
+    import difflib
+
+    if not isinstance(word, str):
+        return ""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
 class Registry(Mapping):
     """A name -> object mapping with a decorator to add entries.
 
@@ -43,8 +53,9 @@ class Registry(Mapping):
             return self._items[name]
         except (KeyError, TypeError):
             allowed = ", ".join(sorted(self._items))
+            hint = did_you_mean(name, self._items)
             raise ConfigError(
-                parameter or self.kind, f"unknown {self.kind} {name!r}; allowed: {allowed}"
+                parameter or self.kind, f"unknown {self.kind} {name!r}{hint}; allowed: {allowed}"
             ) from None
 
     def __getitem__(self, name: str):

@@ -165,7 +165,11 @@ class Simulation:
             EveryWall(cfg["checkpoint_wall"]),
         )
         self.diag_schedule = EveryNSteps(cfg.get("diag_every", 1))
-        self.log_schedule = EveryNSteps(cfg.get("log_every", 100))
+        # without a terminal: a line every N steps and every W seconds, so a slow
+        # run is never silent for long
+        self.log_schedule = AnyOf(
+            EveryNSteps(cfg.get("log_every", 100)), EveryWall(cfg.get("log_wall", 10.0))
+        )
         self.vtk_entries: dict[str, list] = {}
         self.restarts: list[dict] = []
         self._signal: int | None = None
@@ -520,6 +524,13 @@ class Simulation:
                 file=sys.stderr,
                 bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}]{postfix}",
             )
+        self._compiling = not _kernels_cached(self.model)
+        self._compile_t0 = self.wall
+        if self._compiling and self.comm.root:
+            log.info(
+                "compiling the numba kernels (once per install, about 1-3 min on 2 cores; "
+                "later runs load them from the cache)"
+            )
         try:
             if restart is None:
                 self.diag.write(self._diagnostics_row())
@@ -622,8 +633,11 @@ class Simulation:
                 bar.set_postfix_str(
                     f"step={self.step} dt={self.dt:.3g} N={self.model.n_particles}", refresh=False
                 )
-            if self.log_schedule.due(self.step, self.t, wall):
+            first = self.step == self._step_start + 1
+            if self.log_schedule.due(self.step, self.t, wall) or first:
                 (log.debug if bar is not None else log.info)(self._progress_line())
+            if first and self._compiling:
+                log.info("kernels compiled and cached in %.0f s", self.wall - self._compile_t0)
 
     def _dump_crash(self) -> None:
         """Keep the bad state for inspection (never as a checkpoint)."""
@@ -640,6 +654,19 @@ def read_checkpoint_attr(path: Path, name: str):
     with h5py.File(path, "r") as h5:
         v = h5.attrs.get(name)
     return v.item() if isinstance(v, np.generic) else v
+
+
+def _kernels_cached(model) -> bool:
+    """Whether numba's cache holds compiled kernels of the model's package (and ``core``)."""
+    mod = sys.modules.get(type(model).__module__)
+    if mod is None or not getattr(mod, "__file__", None):
+        return True
+    pkg = Path(mod.__file__).resolve().parent
+    here = Path(__file__).resolve().parent
+    if here not in pkg.parents and pkg != here:
+        return True  # a model defined outside the package: its kernels are its own
+    core = here / "core"
+    return all(any(d.glob("__pycache__/*.nbi")) for d in {pkg, core} if d.is_dir())
 
 
 def _remove_stale_temporaries(outdir: Path) -> None:
