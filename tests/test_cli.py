@@ -223,3 +223,51 @@ def test_unwritable_directory_is_a_one_line_error(tmp_path, capsys):
     assert main(["run", "test-oscillators", "-q", "-d", str(blocker / "sub")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("sphvortex: error: directory: cannot create")
+
+
+def test_misspelled_case_and_option_get_a_suggestion(capsys):
+    from sphvortex.cli import main
+
+    assert main(["run", "cylindr"]) == 2
+    assert "did you mean 'cylinder'?" in capsys.readouterr().err
+    assert main(["run", "cylinder", "--resolutoin", "3"]) == 2
+    assert "did you mean '--resolution'?" in capsys.readouterr().err
+
+
+def test_help_states_each_default_once(capsys):
+    from sphvortex.cli import main
+
+    with pytest.raises(SystemExit):
+        main(["run", "cylinder", "--help"])
+    out = capsys.readouterr().out
+    assert "default None" not in out
+
+
+def test_a_given_schedule_replaces_the_case_default_of_the_other_kind():
+    import sphvortex as sv
+    from sphvortex.config import resolve
+
+    case = sv.cases["cylinder"]()
+    cfg = resolve(case, {}, {"pfreq": 10})
+    assert cfg["pfreq"] == 10 and cfg["output_dt"] is None
+    cfg = resolve(case, {}, {"checkpoint_every": 7})
+    assert cfg["checkpoint_every"] == 7 and cfg["checkpoint_dt"] is None
+    with pytest.raises(sv.ConfigError, match="not both"):
+        resolve(case, {}, {"pfreq": 10, "output_dt": 1.0})
+
+
+def test_without_a_terminal_the_log_says_compiling_and_reports_by_wall_time(
+    tmp_path, monkeypatch, capsys
+):
+    import sphvortex.simulation as sim
+    from sphvortex.cli import main
+
+    monkeypatch.setattr(sim, "_kernels_cached", lambda model: False)
+    out = tmp_path / "r"
+    assert main(["run", "vlasov", "-d", str(out), "--no-progress", "--tf", "0.2",
+                 "--log-every", "100000", "--log-wall", "1e-6"]) == 0  # fmt: skip
+    err = capsys.readouterr().err
+    assert "compiling the numba kernels" in err and "kernels compiled and cached in" in err
+    # the first step at once, then every step (the wall schedule fires each time)
+    steps = [ln for ln in err.splitlines() if ln.startswith("step ")]
+    assert steps[0].startswith("step 1 ") and len(steps) > 3

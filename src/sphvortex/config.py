@@ -290,6 +290,7 @@ def resolve(case, toml_values: dict | None = None, cli_values: dict | None = Non
                         ("checkpoint_dt", "checkpoint_every")):  # fmt: skip
         if mine in given and other not in given and cfg[mine] is not None:
             cfg[other] = None
+            params[other] = dataclasses.replace(params[other], default=None)
     out = {name: params[name].coerce(value) for name, value in cfg.items()}
     if out["pfreq"] is not None and out["output_dt"] is not None:
         raise ConfigError("pfreq", "give either --pfreq or --output-dt, not both")
