@@ -76,4 +76,21 @@ def test_convert_to_vtk(tmp_path, capsys):
     want = [RunDir(run).read(p)[0]["t"] for p in snaps]
     assert np.allclose(times, want, rtol=1e-12)
     n, names = _vtu_points(run / "vtk" / entries[2].get("file"))
-    assert n == 6 and "v_x" in names
+    assert n == 6 and "v" in names
+
+
+def test_vtk_vectors_are_three_component_arrays_readable_by_meshio(tmp_path):
+    # ParaView's glyphs and stream tracers take a 3-component point array: 2D velocity
+    # is written as (u_x, u_y, 0), and meshio (an independent reader) sees it so
+    import meshio  # a test dependency: missing, the test fails rather than skips
+
+    run = tmp_path / "tg"
+    argv = ["run", "taylor-green", "-q", "-d", str(run), "--nx", "12", "--max-steps", "2", "--vtk"]
+    assert main(argv) == 0
+    vtu = sorted((run / "vtk").glob("*_fluid.vtu"))[-1]
+    mesh = meshio.read(vtu)
+    u = mesh.point_data["u"]
+    _, groups = RunDir(run).read(RunDir(run).snapshots()[-1])
+    assert u.shape == (len(groups["fluid"]["u"]), 3) and np.all(u[:, 2] == 0.0)
+    np.testing.assert_array_equal(u[:, :2], groups["fluid"]["u"])
+    np.testing.assert_array_equal(mesh.points[:, :2], groups["fluid"]["x"])

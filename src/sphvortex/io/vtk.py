@@ -14,7 +14,11 @@ from .atomic import atomic_path
 
 
 def _point_arrays(arrays: dict, n: int) -> dict:
-    """Arrays of one group as VTK point data: scalars as is, vectors split by component."""
+    """Arrays of one group as VTK point data: scalars as is, vectors as 3-component arrays.
+
+    A 2D vector gets a zero z component, so ParaView's glyphs and stream
+    tracers take it directly.
+    """
     data = {}
     for name, arr in arrays.items():
         a = np.asarray(arr)
@@ -23,8 +27,10 @@ def _point_arrays(arrays: dict, n: int) -> dict:
         if a.ndim == 1:
             data[name] = np.ascontiguousarray(a, dtype=np.float64)
         elif a.ndim == 2 and a.shape[1] <= 3:
-            for c, comp in zip(range(a.shape[1]), "xyz", strict=False):
-                data[f"{name}_{comp}"] = np.ascontiguousarray(a[:, c], dtype=np.float64)
+            data[name] = tuple(
+                np.ascontiguousarray(a[:, c], dtype=np.float64) if c < a.shape[1] else np.zeros(n)
+                for c in range(3)
+            )
     return data
 
 
@@ -151,19 +157,23 @@ def convert_fields(run, model, grid: tuple[np.ndarray, np.ndarray]) -> list[Path
         t = float(attrs["t"])
         f = model.fields(groups, t, pts)
         shaped, data = {}, {}
+
+        def vtk_order(v):
+            # VTK orders points x fastest: arrays of shape (nx, ny, 1) in Fortran order
+            return np.asfortranarray(v.T[:, :, None])
+
         for name, a in f.items():
             a = np.asarray(a, dtype=np.float64)
             if a.ndim == 1:
                 shaped[name] = a.reshape(X.shape)
-                comps = {name: shaped[name]}
+                data[name] = vtk_order(shaped[name])
             else:
                 shaped[name] = a.reshape(*X.shape, a.shape[1])
-                comps = {
-                    f"{name}_{c}": shaped[name][..., k] for k, c in enumerate("xyz"[: a.shape[1]])
-                }
-            # VTK orders points x fastest: arrays of shape (nx, ny, 1) in Fortran order
-            for k, v in comps.items():
-                data[k] = np.asfortranarray(v.T[:, :, None])
+                # a 3-component vector (z = 0 in 2D) for ParaView's glyphs and tracers
+                data[name] = tuple(
+                    vtk_order(shaped[name][..., k]) if k < a.shape[1] else vtk_order(0 * X)
+                    for k in range(3)
+                )
         write_snapshot(
             h5_dir / f"{snap.stem}.h5", {"fields": {"x": gx, "y": gy, **shaped}}, {"t": t}
         )
