@@ -223,7 +223,14 @@ def _main_serial(argv: list[str]) -> int:
         # (stdout is pointed at devnull so the interpreter's final flush stays quiet)
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return 0
-    except (ConfigError, SimulationError, Interrupted, KeyboardInterrupt, OSError) as exc:
+    except (
+        ConfigError,
+        SimulationError,
+        Interrupted,
+        KeyboardInterrupt,
+        OSError,
+        ArithmeticError,
+    ) as exc:
         code, message = _failure(exc)
         print(message, file=sys.stderr)
         return code

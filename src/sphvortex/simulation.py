@@ -786,6 +786,12 @@ def failure_message(exc: BaseException) -> tuple[int, str]:
         return 128 + exc.signum, f"sphvortex: interrupted ({exc}); continue with --restart latest"
     if isinstance(exc, KeyboardInterrupt):
         return 130, "sphvortex: interrupted"
+    if isinstance(exc, ArithmeticError):
+        # e.g. c0**2 overflowing for a Mach number of 1e-300: a value no range refused yet
+        return 1, (
+            f"sphvortex: error: {type(exc).__name__}: {exc}: a parameter is outside the "
+            "range this case can compute with (see sphvortex run CASE --help)"
+        )
     if isinstance(exc, OSError) and exc.strerror:
         # a full disk, a file-size limit, a read-only folder: the file and the reason
         where = f" {exc.filename}" if exc.filename else ""
