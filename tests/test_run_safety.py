@@ -154,3 +154,12 @@ def test_compare_reuses_only_the_same_study(tmp_path, capsys):
     new = tmp_path / "vm-2"
     assert new in runs and runs[new][:3] == ["cylinder", "--method", "vm"]
     assert "holds another run (re = 100.0" in capsys.readouterr().out
+
+
+def test_an_overflow_is_a_one_line_error(tmp_path, capsys):
+    # no range refuses Mach 1e-300 yet: c0^2 overflows while the model is built
+    out = tmp_path / "m"
+    assert main(["run", "taylor-green", "--mach", "1e-300", "--nx", "12", "-d", str(out)]) == 1
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "OverflowError" in err and "Traceback" not in err
+    assert not out.exists()
