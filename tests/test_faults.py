@@ -70,7 +70,15 @@ def reference(tmp_path_factory) -> tuple[str, dict]:
     return final_state(run)
 
 
-@pytest.mark.parametrize("stage", FAULT_STAGES)
+# two stages in the default suite (the file complete but not renamed, renamed but the
+# folder not synced); all four in the slow one
+@pytest.mark.parametrize(
+    "stage",
+    [
+        pytest.param(s, marks=() if s in ("after_fsync", "after_rename") else pytest.mark.slow)
+        for s in FAULT_STAGES
+    ],
+)
 def test_kill_at_each_stage_of_a_checkpoint_write(stage, reference, tmp_path):
     run = tmp_path / "run"
     # the third checkpoint write (steps 0, 5, then 10) is killed at this stage
@@ -194,7 +202,13 @@ def test_full_disk_is_a_one_line_error_and_the_run_restarts(reference, tmp_path)
 
 
 @pytest.mark.parametrize(
-    "what", ["checkpoint-truncated", "checkpoint-garbage", "config", "snapshot"]
+    "what",
+    [
+        "checkpoint-truncated",
+        pytest.param("checkpoint-garbage", marks=pytest.mark.slow),
+        "config",
+        pytest.param("snapshot", marks=pytest.mark.slow),
+    ],
 )
 def test_corrupt_file_is_a_one_line_error_naming_it(what, tmp_path):
     run = tmp_path / "run"
