@@ -116,7 +116,7 @@ def test_measured_band_at_ci_size_checks_the_decay(tmp_path):
     figs = {f["name"]: f for f in json.loads((out / "summary.json").read_text())["figures"]}
     decay = figs["decay_error"]
     assert decay["kind"] == "checked" and decay["passed"], decay
-    assert "mean + 3 sigma of 5 perturbed repeats at nx = 16" in decay["source"]
+    assert "mean + 3 sigma of 30 perturbed repeats at nx = 16" in decay["source"]
     bands, _ = TaylorGreen.bands({"nx": 16, "scheme": "delta-plus"})
     assert decay["tolerance"] == bands["decay_band"] < 0.05
     # the band can fail: the unshifted hex lattice (--seed 0) puts particles on the
