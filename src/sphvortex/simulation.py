@@ -182,6 +182,8 @@ class Simulation:
         self._t_start = 0.0
         self._step_start = 0
         self.started = time.strftime("%Y-%m-%dT%H:%M:%S%z")
+        # the code that runs is the code imported now, whatever the checkout holds later
+        self._git_sha = runinfo.git_sha()
 
     @staticmethod
     def _time_or_steps(period, nsteps) -> Schedule:
@@ -280,7 +282,7 @@ class Simulation:
             "argv": self.argv,
             "config": self.cfg,
             "versions": runinfo.versions(),
-            "git_sha": runinfo.git_sha(),
+            "git_sha": self._git_sha,
             "host": runinfo.host(),
             "seed": self.cfg.get("seed"),
             "threads": numba.get_num_threads(),
@@ -395,7 +397,9 @@ class Simulation:
         # a checkpoint of an older version has no totals: run.json then has none either
         self._cpu_prior = st.get("cpu_total")
         self._wall_prior = st.get("wall_total")
-        self.restarts.append({"from_step": self.step, "t": self.t, "checkpoint": str(path)})
+        self.restarts.append(
+            {"from_step": self.step, "t": self.t, "checkpoint": str(path), "git_sha": self._git_sha}
+        )
         self._restored = True
         self._restored_from = Path(path)
 
