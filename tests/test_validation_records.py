@@ -53,7 +53,14 @@ def test_manifest_command_resolves_and_sources_exist(entry, tmp_path):
         assert (ROOT / glob).exists(), f"{entry.name}: source {glob} does not exist"
 
 
-@pytest.mark.parametrize("entry", HEADLINE, ids=lambda e: e.name)
+def _headline_params():
+    # a documented regression is a strict xfail: when it is fixed, the test says so
+    for e in HEADLINE:
+        marks = pytest.mark.xfail(strict=True, reason=e.known_failure) if e.known_failure else ()
+        yield pytest.param(e, id=e.name, marks=marks)
+
+
+@pytest.mark.parametrize("entry", _headline_params())
 def test_headline_record_is_in_its_band(entry):
     rec = records.current_record(entry)
     assert rec is not None, f"no record: python validation/run.py {entry.name}"

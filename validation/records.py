@@ -46,6 +46,8 @@ class Entry:
     ranks: int = 1
     headline: bool = False
     note: str = ""
+    #: a documented regression: the record is expected to fail its bands, and says why
+    known_failure: str = ""
     hours: float = 0.0
     extra: dict = field(default_factory=dict)
 
@@ -75,6 +77,7 @@ def load_manifest(path: Path = MANIFEST) -> list[Entry]:
             ranks=int(raw.pop("ranks", 1)),
             headline=bool(raw.pop("headline", False)),
             note=raw.pop("note", ""),
+            known_failure=raw.pop("known_failure", ""),
             hours=float(raw.pop("hours", 0.0)),
             extra=raw,
         )
