@@ -291,6 +291,8 @@ def table(entries: list[Entry]) -> str:
                 f"{describe_band(band)} | {made if first else ''} |"
             )
             first = False
+        if e.known_failure:
+            lines.append(f"| | **known failure:** {e.known_failure} | | | | | |")
     return "\n".join(lines)
 
 
