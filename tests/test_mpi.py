@@ -251,11 +251,12 @@ def test_each_rank_writes_its_rows_and_the_index_reads_as_one_file(tmp_path, ser
     first = run.snapshots()[0]
     saved = rank_files(last)[0].read_bytes()
     rank_files(last)[0].write_bytes(rank_files(first)[0].read_bytes())
-    with pytest.raises(OSError, match="belongs to another write"):
+    # read as a one-line error naming the file (a ConfigError)
+    with pytest.raises(ValueError, match="belongs to another write"):
         run.read(last)
     rank_files(last)[0].write_bytes(saved)
     rank_files(last)[1].unlink()
-    with pytest.raises(FileNotFoundError, match=r"rank file ranks/cylinder_\d+\.r0001\.h5"):
+    with pytest.raises(ValueError, match=r"rank file ranks/cylinder_\d+\.r0001\.h5"):
         run.read(last)
     ck = _last(d, "checkpoints")
     rank_files(ck)[0].unlink()

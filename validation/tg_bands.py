@@ -102,8 +102,8 @@ def main(argv=None) -> int:
         " renormalized Gaussian, Mach 0.1, p0 = 0): mean + 3 standard deviations of",
         "# `repeats` perturbed runs (lattice shifted by a random fraction of a spacing,"
         " --seed 1..repeats) per scheme and nx;",
-        "# measured by `python validation/tg_bands.py` (commit and date per row); the *_max "
-        "columns are the largest repeat.",
+        "# measured by `python validation/tg_bands.py` (commit and date per row; first made "
+        "2026-12-24); the *_max columns are the largest repeat.",
         "scheme,nx,repeats,decay_band,l1_band,ke_band,decay_max,l1_max,ke_max,commit,date",
     ]
     order = [k for k in ((sc, nx) for sc, sz in SIZES.items() for nx in sz) if k in rows]
