@@ -188,7 +188,8 @@ def serial_sph(tmp_path_factory) -> dict:
 
 
 @pytest.mark.parametrize("case", list(SMALL_SPH))
-@pytest.mark.parametrize("ranks", [2, 3])
+# 3 ranks (uneven slabs) in the slow suite; the 3-rank VM and restart tests stay
+@pytest.mark.parametrize("ranks", [2, pytest.param(3, marks=pytest.mark.slow)])
 def test_sph_on_ranks_is_bitwise_serial(tmp_path, serial_sph, case, ranks):
     d = tmp_path / case
     r = _mpiexec(ranks, [*SPHVORTEX, "run", *SMALL_SPH[case], "--no-progress", "-d", str(d)])

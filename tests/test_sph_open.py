@@ -394,7 +394,10 @@ def test_open_boundaries_without_walls_periodic_across():
     assert np.max(np.abs(model.state["u"] - [1.0, 0.0])) < 0.01
 
 
-@pytest.mark.parametrize("direction", ["downstream", "upstream"])
+# the upstream pulse (through the inflow) is the slow suite's; both are validation records
+@pytest.mark.parametrize(
+    "direction", ["downstream", pytest.param("upstream", marks=pytest.mark.slow)]
+)
 def test_pulse_leaves_through_the_non_reflecting_boundaries(tmp_path, direction):
     # measured at nx = 20, L = 4: 0.018 through the outflow, 0.020 through the inflow;
     # reflecting boundaries return 0.56 and 0.63 in the same window
@@ -406,6 +409,7 @@ def test_pulse_leaves_through_the_non_reflecting_boundaries(tmp_path, direction)
     assert figs["particles_lost"]["value"] == 0.0
 
 
+@pytest.mark.slow
 def test_reflecting_outflow_returns_the_pulse(tmp_path):
     out = tmp_path / "r"
     argv = ["run", "sph-acoustic-pulse", "-q", "-d", str(out), "--acoustics", "reflecting"]
