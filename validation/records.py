@@ -218,7 +218,8 @@ def make_record(entry: Entry, run_dir: Path) -> Path:
     sha = (info.get("git_sha") or "unknown").removesuffix("-dirty")
     dirty = []
     if (info.get("git_sha") or "").endswith("-dirty"):
-        dirty = changed_sources(entry, "HEAD") or ["(dirty checkout)"]
+        # uncommitted changes matter only where they touch the entry's sources
+        dirty = changed_sources(entry, sha)
     record = {
         "name": entry.name,
         "command": entry.command,
