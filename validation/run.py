@@ -33,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from records import (
     ROOT,
     _git,
+    changed_sources,
     check_record,
     current_record,
     load_manifest,
@@ -51,6 +52,12 @@ def _head() -> str:
 def _run_entry(entry, root: Path) -> tuple[bool, str]:
     """Run or resume ``entry`` at the current commit; returns (ok, message)."""
     outdir = root / f"{entry.name}-{entry.key}-{_head()[:10]}"
+    # a run made on an earlier commit serves if none of the entry's sources changed since
+    for other in sorted(root.glob(f"{entry.name}-{entry.key}-*")):
+        sha = other.name.rsplit("-", 1)[-1]
+        if other != outdir and (other / "run.json").is_file() and not changed_sources(entry, sha):
+            outdir = other
+            break
     info = outdir / "run.json"
     state = json.loads(info.read_text()) if info.is_file() else {}
     base = [sys.executable, "-m", "sphvortex", "run"]
