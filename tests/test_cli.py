@@ -262,7 +262,7 @@ def test_without_a_terminal_the_log_says_compiling_and_reports_by_wall_time(
     import sphvortex.simulation as sim
     from sphvortex.cli import main
 
-    monkeypatch.setattr(sim, "_kernels_cached", lambda model: False)
+    monkeypatch.setattr(sim, "_cached", lambda dirs: False)
     out = tmp_path / "r"
     assert main(["run", "vlasov", "-d", str(out), "--no-progress", "--tf", "0.2",
                  "--log-every", "100000", "--log-wall", "1e-6"]) == 0  # fmt: skip

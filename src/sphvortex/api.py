@@ -45,7 +45,7 @@ def run(
     from .core.parallel import ranks_on_this_node, world
     from .io.rundir import RunDir
     from .prepare import prepare_run
-    from .simulation import Simulation, environment_threads, summarize
+    from .simulation import Simulation, announce_compiling, environment_threads, summarize
 
     prep = prepare_run(
         case, params, directory=directory, restart=restart, config=config, overwrite=overwrite
@@ -55,9 +55,11 @@ def run(
     comm = world()
     environment_threads(cfg["threads"], ranks_on_this_node() if comm.size > 1 else 1)
     logging.getLogger("sphvortex").addHandler(logging.NullHandler())
+    compiling = announce_compiling(cfg["method"], comm.root)
     model = c.build(cfg)
     model.comm = comm
     sim = Simulation(c, model, cfg, outdir, argv=["sv.run", case])
+    sim._compiling = compiling
     if comm.size == 1:
         sim.run(restart=prep.checkpoint, progress=progress, changed=prep.changed)
     else:

@@ -106,7 +106,13 @@ def cmd_list(args) -> int:
 def cmd_run(argv: list[str]) -> int:
     from .core.parallel import ranks_on_this_node, world
     from .prepare import prepare_run
-    from .simulation import Simulation, attach_run_log, environment_threads, setup_logging
+    from .simulation import (
+        Simulation,
+        announce_compiling,
+        attach_run_log,
+        environment_threads,
+        setup_logging,
+    )
 
     cases = _all_cases()
     if not argv or argv[0].startswith("-"):
@@ -141,6 +147,8 @@ def cmd_run(argv: list[str]) -> int:
     # the build can check leaves no directory behind; run.log gets its lines later.
     setup_logging(None, level if comm.root else logging.WARNING, tty, buffer=comm.root)
     log = logging.getLogger("sphvortex")
+    # said before the build, which may already compile
+    compiling = announce_compiling(cfg["method"], comm.root)
     model = case.build(cfg)
     model.comm = comm
     if comm.root:
@@ -158,6 +166,7 @@ def cmd_run(argv: list[str]) -> int:
         extra={"file_only": True},
     )
     sim = Simulation(case, model, cfg, outdir, argv=["sphvortex", "run", *argv])
+    sim._compiling = compiling
     sim.run(
         restart=prep.checkpoint,
         progress=tty and not control.get("quiet"),

@@ -528,13 +528,8 @@ class Simulation:
                 file=sys.stderr,
                 bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}]{postfix}",
             )
-        self._compiling = not _kernels_cached(self.model)
-        self._compile_t0 = self.wall
-        if self._compiling and self.comm.root:
-            log.info(
-                "compiling the numba kernels (once per install, about 1-3 min on 2 cores; "
-                "later runs load them from the cache)"
-            )
+        if not hasattr(self, "_compiling"):
+            self._compiling = announce_compiling(self.model, self.comm.root)
         try:
             if restart is None:
                 self.diag.write(self._diagnostics_row())
@@ -641,7 +636,9 @@ class Simulation:
             if self.log_schedule.due(self.step, self.t, wall) or first:
                 (log.debug if bar is not None else log.info)(self._progress_line())
             if first and self._compiling:
-                log.info("kernels compiled and cached in %.0f s", self.wall - self._compile_t0)
+                log.info(
+                    "kernels compiled and cached in %.0f s", time.perf_counter() - self._compiling
+                )
 
     def _dump_crash(self) -> None:
         """Keep the bad state for inspection (never as a checkpoint)."""
@@ -660,6 +657,32 @@ def read_checkpoint_attr(path: Path, name: str):
     return v.item() if isinstance(v, np.generic) else v
 
 
+#: where each method's numba kernels live (besides core/)
+_METHOD_PACKAGES = {"sph": "sph", "vm": "vortex", "meanfield": "meanfield"}
+
+
+def announce_compiling(what, root: bool = True) -> float:
+    """Say so when numba will compile (its cache is empty); returns the time, or 0.0.
+
+    ``what`` is a model, or a method name (``"sph"``) before the model is
+    built, since building may already compile kernels.
+    """
+    if isinstance(what, str):
+        here = Path(__file__).resolve().parent
+        pkg = here / _METHOD_PACKAGES.get(what, what)
+        cached = _cached((pkg, here / "core"))
+    else:
+        cached = _kernels_cached(what)
+    if cached:
+        return 0.0
+    if root:
+        log.info(
+            "compiling the numba kernels (once per install, about 1-3 min on 2 cores; "
+            "later runs load them from the cache)"
+        )
+    return time.perf_counter()
+
+
 def _kernels_cached(model) -> bool:
     """Whether numba's cache holds compiled kernels of the model's package (and ``core``)."""
     mod = sys.modules.get(type(model).__module__)
@@ -669,8 +692,12 @@ def _kernels_cached(model) -> bool:
     here = Path(__file__).resolve().parent
     if here not in pkg.parents and pkg != here:
         return True  # a model defined outside the package: its kernels are its own
-    core = here / "core"
-    return all(any(d.glob("__pycache__/*.nbi")) for d in {pkg, core} if d.is_dir())
+    return _cached((pkg, here / "core"))
+
+
+def _cached(dirs) -> bool:
+    """Whether every one of ``dirs`` holds numba cache index files."""
+    return all(any(d.glob("__pycache__/*.nbi")) for d in dirs if d.is_dir())
 
 
 def _remove_stale_temporaries(outdir: Path) -> None:
