@@ -206,7 +206,8 @@ def test_sph_on_ranks_is_bitwise_serial(tmp_path, serial_sph, case, ranks):
 
 # the same rank count, and another (serial); a restart from 2 onto 3 ranks was
 # tested in the same way and dropped to keep the suite within its time budget
-@pytest.mark.parametrize("ranks", [1, 2])
+# onto 1 rank (serial) in the slow suite: 17 s, to keep the default suite under 12 min
+@pytest.mark.parametrize("ranks", [pytest.param(1, marks=pytest.mark.slow), 2])
 def test_sph_restart_from_rank_files_continues_the_serial_run(tmp_path, serial_sph, ranks):
     d = tmp_path / "cyl"
     r = _mpiexec(2, [*SPHVORTEX, "run", *SMALL_SPH["cylinder"], "--max-steps", "40",
