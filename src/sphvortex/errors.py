@@ -39,3 +39,9 @@ def check_real(name: str, value, low: float = 0.0, high: float = math.inf, close
     if not (math.isfinite(x) and inside):
         raise ConfigError(name, f"got {value!r}; allowed: a number in {interval}")
     return x
+
+
+def first_line(exc: BaseException) -> str:
+    """The first line of an exception's message (its type name when it has none)."""
+    text = str(exc)
+    return text.splitlines()[0] if text else type(exc).__name__

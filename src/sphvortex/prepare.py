@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .config import read_toml, resolve
-from .errors import ConfigError
+from .errors import ConfigError, first_line
 
 #: parameters a restart may change: when and what to write, how far to go and
 #: how fast to run, never the physics or the numerics of the state restored
@@ -149,11 +149,7 @@ def checkpoint_config(path: Path) -> dict:
             text = h5.attrs["config"]
         return tomllib.loads(text if isinstance(text, str) else text.decode())
     except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError("restart", f"unreadable checkpoint {path}: {_short(exc)}") from None
-
-
-def _short(exc: BaseException) -> str:
-    return str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError("restart", f"unreadable checkpoint {path}: {first_line(exc)}") from None
 
 
 def check_outdir(outdir: Path, overwrite: bool) -> None:

@@ -24,7 +24,7 @@ import tomli_w
 
 from . import __version__
 from .core.schedules import AnyOf, EveryNSteps, EveryTime, EveryWall, Never, Schedule
-from .errors import ConfigError, SimulationError
+from .errors import ConfigError, SimulationError, first_line
 from .io import runinfo
 from .io.atomic import write_json, write_text
 from .io.hdf5 import read_checkpoint, remove_ranked, write_ranked
@@ -568,8 +568,7 @@ class Simulation:
             ) from None
         except BaseException as exc:
             # anything else (a full disk, a bug): run.json must not stay "running"
-            why = str(exc).splitlines()[0] if str(exc) else ""
-            self.write_run_json(False, f"failed: {type(exc).__name__}: {why}", "failed")
+            self.write_run_json(False, f"failed: {type(exc).__name__}: {first_line(exc)}", "failed")
             raise
         finally:
             if bar is not None:

@@ -31,7 +31,7 @@ import h5py
 import numpy as np
 
 from ..core.parallel import RankRows
-from ..errors import ConfigError
+from ..errors import ConfigError, first_line
 from .atomic import write_bytes
 
 __all__ = ["RankRows", "read_snapshot", "write_ranked", "write_snapshot"]
@@ -222,9 +222,8 @@ def read_snapshot(path: str | Path) -> tuple[dict, dict]:
             attrs = {k: (v.item() if isinstance(v, np.generic) else v) for k, v in h5.attrs.items()}
             return attrs, _read_groups(h5, Path(path).parent)
     except (OSError, KeyError, ValueError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise ConfigError(
-            str(path), f"unreadable file (truncated or not HDF5?): {reason}"
+            str(path), f"unreadable file (truncated or not HDF5?): {first_line(exc)}"
         ) from None
 
 
