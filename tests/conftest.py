@@ -78,3 +78,22 @@ if "test-oscillators" not in cases:
 @pytest.fixture
 def tmp_run(tmp_path):
     return tmp_path / "run"
+
+
+@pytest.fixture(autouse=True)
+def figure_rules():
+    """Every figure a test saves is checked by :func:`sphvortex.post.figcheck.problems`."""
+    from sphvortex.io import atomic
+    from sphvortex.post import figcheck
+
+    found: list[str] = []
+
+    def hook(fig, path):
+        found.extend(figcheck.problems(fig, path.name))
+
+    atomic.figure_hooks.append(hook)
+    try:
+        yield found
+    finally:
+        atomic.figure_hooks.remove(hook)
+    assert not found, "figures break the plotting rules:\n" + "\n".join(found)

@@ -31,7 +31,7 @@ def test_case_smoke(name, method, tmp_path):
     summary = json.loads((out / "summary.json").read_text(), parse_constant=_no_constant)
     _check_kinds(summary)
     # the diagnostics plot always, and every plot the case lists
-    assert (out / "plots" / "diagnostics.png").is_file()
+    assert list((out / "plots").glob("diagnostics_*.png"))
     for p in case().plot(sv.RunDir(out)):
         assert p.is_file() and p.stat().st_size > 1000, p
 

@@ -38,6 +38,12 @@ def test_compare_writes_the_figures_and_the_table(runs):
         assert f" {int(d['step'][-1])} " in rows["steps"]
     assert "32 panels" in rows["resolution"] and "D/dx = 8" in rows["resolution"]
     assert "0.1802" in rows["St"]  # Williamson's fit at Re = 140
+    # report.html: the same table with each figure's kind, the figures embedded, nothing fetched
+    page = (dest / "report.html").read_text()
+    assert page.count('<img src="data:image/png;base64,') == 4
+    assert "<h1>Cylinder at Re = 140: vortex method vs SPH</h1>" in page
+    assert "32 panels" in page and "0.1802" in page and 'class="badge ' in page
+    assert "http" not in page.replace("http-equiv", "") and "<script" not in page
 
 
 def test_compare_rejects_other_cases_and_mixed_reynolds_numbers(runs, tmp_path, capsys):

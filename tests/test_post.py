@@ -24,14 +24,23 @@ def test_post_recomputes_summary(tmp_path, capsys):
     assert main(["run", "test-oscillators", "-q", "-d", str(run), "--tf", "0.5"]) == 0
     first = json.loads((run / "summary.json").read_text())
     (run / "summary.json").unlink()
-    (run / "plots" / "diagnostics.png").unlink()
+    pages = sorted((run / "plots").glob("diagnostics_*.png"))
+    # grouped by family: the oscillators' energy, their x0 and dt, the particle count
+    assert [p.name for p in pages] == [
+        "diagnostics_conservation.png",
+        "diagnostics_other.png",
+        "diagnostics_particles.png",
+    ]
+    for p in pages:
+        p.unlink()
     assert main(["post", str(run)]) == 0
     again = json.loads((run / "summary.json").read_text())
     assert again["figures"] == first["figures"] and again["completed"] is True
-    assert (run / "plots" / "diagnostics.png").stat().st_size > 1000
-    (run / "plots" / "diagnostics.png").unlink()
+    assert all(p.stat().st_size > 1000 for p in pages)
+    for p in pages:
+        p.unlink()
     assert main(["plot", str(run)]) == 0
-    assert (run / "plots" / "diagnostics.png").is_file()
+    assert all(p.is_file() for p in pages)
 
 
 def test_post_on_interrupted_run(tmp_path):

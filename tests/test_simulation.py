@@ -53,7 +53,7 @@ def test_run_writes_every_output(tmp_run):
     assert (tmp_run / "vtk" / "test-oscillators_particles.pvd").is_file()
     assert len(list((tmp_run / "vtk").glob("*.vtu"))) == 9
     assert "finished" in (tmp_run / "run.log").read_text()
-    assert (tmp_run / "plots" / "diagnostics.png").is_file()
+    assert list((tmp_run / "plots").glob("diagnostics_*.png"))
 
 
 def test_exact_solution_through_the_machinery(tmp_run):

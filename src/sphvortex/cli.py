@@ -1,6 +1,7 @@
 """The ``sphvortex`` command line.
 
-``sphvortex list | run CASE | post DIR | plot DIR | convert DIR --to vtk``.
+``sphvortex list | run CASE | post DIR | plot DIR | report RUN | compare DIR... |
+convert DIR --to vtk``.
 Bad input exits with status 2 and one line naming the parameter; a run that
 blows up exits with status 1 and keeps its last good checkpoint; an
 interrupted run exits with 130 (SIGINT) or 143 (SIGTERM) after writing a
@@ -188,7 +189,7 @@ def _post(case, outdir: Path, plots_only: bool = False, quiet: bool = False) -> 
     from .simulation import summarize
 
     run = RunDir(outdir)
-    paths = [diagnostics_plot(run, case.time_unit), *case.plot(run)]
+    paths = [*diagnostics_plot(run, case.time_unit), *case.plot(run)]
     if not plots_only:
         summary = summarize(case, outdir)
         for d in summary["figures"]:
@@ -306,9 +307,19 @@ def _main(argv: list[str]) -> int:
         sp = sub.add_parser(name, help=hlp)
         sp.add_argument("dir", metavar="DIR")
     sp = sub.add_parser(
+        "report",
+        help="write one self-contained report.html of a run directory: verdict, figures "
+        "with their kinds, plots, configuration, versions and the commands that reproduce it",
+    )
+    sp.add_argument("run", metavar="RUN", help="a run directory holding summary.json")
+    sp.add_argument(
+        "-o", "--output", metavar="FILE", help="the HTML file (default RUN/report.html)"
+    )
+    sp.add_argument("--overwrite", action="store_true", help="replace an existing FILE")
+    sp = sub.add_parser(
         "compare",
         help="compare cylinder runs of different methods: loads, vorticity, wake, streakline, "
-        "table (PNGs and report.md)",
+        "table (PNGs, report.md and report.html)",
     )
     sp.add_argument(
         "dirs", metavar="DIR", nargs="*", help="run directories of case cylinder (or give --re)"
@@ -340,6 +351,11 @@ def _main(argv: list[str]) -> int:
     if args.command in ("post", "plot"):
         run, case = _run_case(args.dir)
         return _post(case, run.path, plots_only=args.command == "plot")
+    if args.command == "report":
+        from .post.report import write_run_report
+
+        print(f"report: {write_run_report(args.run, args.output, overwrite=args.overwrite)}")
+        return 0
     if args.command == "compare":
         from .post.compare import compare, study_runs
 

@@ -41,7 +41,7 @@ from ..io.atomic import save_figure
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import KINDS
-from .base import Case, Figure, cases
+from .base import MACH_MIN, Case, Figure, cases
 
 __all__ = [
     "Cavity",
@@ -94,7 +94,7 @@ class TaylorGreen(Case):
         Param("re", 100.0, "Reynolds number U L / nu", float, 1.0, 1e7),
         Param("lattice", "hex", "initial lattice", str, choices=KINDS),
         Param("p0", 0.0, "background pressure p0 of (3-1) [rho0 U^2]", float, low=0.0),
-        Param("mach", 0.1, "Mach number U / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "Mach number U / c0", float, MACH_MIN, 0.5),
         Param("kernel", "gaussian", "smoothing kernel", str, choices=tuple(kernels)),
         Param(
             "h_over_dx", None, "smoothing length / spacing (default: the kernel's)", float, 0.5, 4.0
@@ -264,20 +264,24 @@ class TaylorGreen(Case):
         ax.semilogy(t, d["max_u"], label="SPH max |u|")
         ax.semilogy(t, self.U * np.exp(b * t), "k--", label="exact")
         ax.set_xlabel("t [L/U]")
+        ax.set_ylabel("max |u| / U")
         ax.legend()
         ax.set_title("decay of max |u|")
         ax = axes[1]
         ax.plot(t, np.abs(d["max_u"] / (self.U * np.exp(b * t)) - 1.0))
         ax.set_yscale("log")
         ax.set_xlabel("t [L/U]")
-        ax.set_title("decay error |max|u| / U e^{bt} - 1|")
+        ax.set_ylabel(r"$|\max|u| \,/\, U e^{bt} - 1|$")
+        ax.set_title("relative decay error, b = -8π²/Re")
         ax = axes[2]
         tl, f = _last_fluid(run)
         speed = np.sqrt(np.sum(f["u"] ** 2, axis=1))
         sc = ax.scatter(f["x"][:, 0], f["x"][:, 1], c=speed, s=2, cmap="viridis")
-        fig.colorbar(sc, ax=ax, label="|u|")
+        fig.colorbar(sc, ax=ax, label="|u| / U")
         ax.set_aspect("equal")
-        ax.set_title(f"particles at t = {tl:.3g}")
+        ax.set_xlabel("x / L")
+        ax.set_ylabel("y / L")
+        ax.set_title(f"particles at t = {tl:.3g} L/U")
         fig.tight_layout()
         path = run.plots / "taylor_green.png"
         save_figure(fig, path)
@@ -324,7 +328,7 @@ class Hydrostatic(Case):
         Param("nx", 20, "particles over the depth H", int, low=8, high=2000),
         Param("width", 1.0, "tank width / H", float, 0.25, 20.0),
         Param("re", 200.0, "sqrt(g H) H / nu", float, 1.0, 1e7),
-        Param("mach", 0.1, "sqrt(g H) / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "sqrt(g H) / c0", float, MACH_MIN, 0.5),
     )
     defaults = {"tf": 5.0, "cfl": 1.5, "output_dt": 0.5}
     smoke_args = ("--nx", "10")
@@ -430,7 +434,7 @@ class _Channel(Case):
     params = (
         Param("nx", 20, "particles across the channel", int, low=10, high=1000),
         Param("re", 10.0, "Reynolds number U H / nu", float, 0.01, 1000.0),
-        Param("mach", 0.1, "U / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "U / c0", float, MACH_MIN, 0.5),
         Param("lattice", "hex", "initial lattice (ghosts continue it)", str, choices=KINDS),
     )
     smoke_args = ("--nx", "12")
@@ -703,7 +707,7 @@ class DamBreak(Case):
     params = (
         Param("nx", 20, "particles across the column width a", int, low=8, high=1000),
         Param("alpha", 0.02, "artificial viscosity alpha (nu = alpha h c0 / 8)", float, 0.0, 1.0),
-        Param("mach", 0.1, "sqrt(2 g 2a) / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "sqrt(2 g 2a) / c0", float, MACH_MIN, 0.5),
         Param("slip", "free-slip", "wall condition", str, choices=("free-slip", "no-slip")),
     )
     defaults = {"tf": 2.0, "cfl": 1.5, "output_dt": 0.05}
@@ -845,7 +849,7 @@ class Cavity(Case):
         Param(
             "re", 100.0, "Reynolds number U L / nu (Ghia's tables: 100, 1000)", float, 1.0, 1000.0
         ),
-        Param("mach", 0.1, "U / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "U / c0", float, MACH_MIN, 0.5),
         Param("lattice", "hex", "initial lattice (ghosts continue it)", str, choices=KINDS),
     )
     defaults = {"tf": 15.0, "cfl": 1.5, "output_dt": 1.0}
@@ -962,7 +966,9 @@ class Cavity(Case):
         sc = axes[2].scatter(f["x"][:, 0], f["x"][:, 1], c=speed, s=3, cmap="viridis")
         fig.colorbar(sc, ax=axes[2], label="|u| / U")
         axes[2].set_aspect("equal")
-        axes[2].set_title("particles")
+        axes[2].set_xlabel("x / L")
+        axes[2].set_ylabel("y / L")
+        axes[2].set_title(f"particle speed, t = {t:.3g} L/U")
         fig.tight_layout()
         path = run.plots / "cavity.png"
         save_figure(fig, path)

@@ -28,7 +28,7 @@ from ..io.atomic import save_figure
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
-from .base import Case, Figure, cases
+from .base import MACH_MIN, Case, Figure, cases
 
 __all__ = ["AcousticPulse", "ChannelFlow"]
 
@@ -75,7 +75,7 @@ class ChannelFlow(Case):
         Param("nx", 20, "particles across the channel height H", int, low=6, high=1000),
         Param("length", 2.0, "channel length L / H", float, 0.5, 50.0),
         Param("re", 100.0, "Reynolds number U H / nu", float, 0.01, 1e6),
-        Param("mach", 0.1, "U / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "U / c0", float, MACH_MIN, 0.5),
         Param(
             "outflow_velocity",
             "extrapolated",
@@ -243,12 +243,14 @@ class ChannelFlow(Case):
         ax.plot(t, d["mass_out"], "--", label="left at x = L")
         ax.plot(t, d["outflow_mass_removed"], ":", label="removed (buffer end)")
         ax.set_xlabel("t [H/U]")
+        ax.set_ylabel("mass [ρ₀ H²]")
         ax.set_title("cumulative mass through the openings")
         ax.legend()
         ax = axes[1]
         ax.plot(t, d["momentum_x"] / d["mass"] / self.U)
         ax.set_xlabel("t [H/U]")
-        ax.set_title("channel-mean u / U")
+        ax.set_ylabel("channel-mean u / U")
+        ax.set_title("mean streamwise velocity")
         ax = axes[2]
         attrs, groups = run.read(run.snapshots()[-1])
         sets = [(n, mk) for n, mk in (("fluid", "o"), ("inflow", "s"), ("outflow", "^"))
@@ -262,7 +264,9 @@ class ChannelFlow(Case):
             )
         fig.colorbar(sc, ax=ax, label="particle id (creation order)")
         ax.set_aspect("equal")
-        ax.set_title(f"fluid (o), inflow (s), outflow (^) at t = {float(attrs['t']):.3g}")
+        ax.set_xlabel("x / H")
+        ax.set_ylabel("y / H")
+        ax.set_title(f"fluid (o), inflow (s), outflow (^), t = {float(attrs['t']):.3g} H/U")
         fig.tight_layout()
         path = run.plots / "channel_flow.png"
         save_figure(fig, path)

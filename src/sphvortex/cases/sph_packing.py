@@ -292,8 +292,10 @@ class SPHPacking(Case):
             ax.set_aspect("equal")
             ax.set_xlim(-lim, lim)
             ax.set_ylim(-lim, lim)
-            ax.set_title(f"{title}: V_i / dx^2")
-        fig.colorbar(sc, ax=axes, shrink=0.8)
+            ax.set_xlabel("x [D]")
+            ax.set_ylabel("y [D]")
+            ax.set_title(f"{title}: $V_i/Δx^2$ (rings black)")
+        fig.colorbar(sc, ax=axes, shrink=0.8, label="$V_i / Δx^2$")
         path = run.plots / "packing.png"
         save_figure(fig, path)
         plt.close(fig)

@@ -116,7 +116,14 @@ def _first_last(run):
     return out
 
 
-def _scatter_plot(run, title: str, aspect_box: float) -> list:
+def run_time_unit(run) -> str:
+    """The time unit of the run's case."""
+    from .base import cases
+
+    return cases[run.case_name].time_unit
+
+
+def _scatter_plot(run, title: str, aspect_box: float, length: str = "L") -> list:
     """``plots/particles.png``: the first (grey) and last (blue) particle positions."""
     import matplotlib
 
@@ -130,8 +137,10 @@ def _scatter_plot(run, title: str, aspect_box: float) -> list:
     ax.set_xlim(-aspect_box, aspect_box)
     ax.set_ylim(-aspect_box, aspect_box)
     ax.set_aspect("equal")
+    ax.set_xlabel(f"x [{length}]")
+    ax.set_ylabel(f"y [{length}]")
     ax.legend(loc="upper right", fontsize=8)
-    ax.set_title(title, fontsize=9)
+    ax.set_title(f"{title}: first and last positions (t in {run_time_unit(run)})", fontsize=9)
     path = run.plots / "particles.png"
     save_figure(fig, path)
     plt.close(fig)
@@ -355,7 +364,7 @@ class RankinePatch(Case):
         return figs
 
     def plot(self, run):
-        return _scatter_plot(run, "Rankine patch", 1.2)
+        return _scatter_plot(run, "Rankine patch", 1.2, length="R")
 
 
 # ---- vortex in a disk ----------------------------------------------------------------

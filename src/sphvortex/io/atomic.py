@@ -111,9 +111,16 @@ def strict_json(obj):
     raise TypeError(f"not JSON serialisable: {type(obj).__name__}")
 
 
+#: callables ``hook(fig, path)`` run on every figure before it is saved (the test
+#: suite registers :func:`sphvortex.post.figcheck.problems` here)
+figure_hooks: list = []
+
+
 def save_figure(fig, path: str | Path, dpi: int = 110) -> Path:
     """``fig.savefig`` atomically (format from ``path``'s suffix); returns ``path``."""
     path = Path(path)
+    for hook in figure_hooks:
+        hook(fig, path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=dpi, format=path.suffix.lstrip(".") or "png")
     return path

@@ -14,7 +14,9 @@ case, one per method, and writes into an output directory
   an SPH run is given;
 * ``report.md``: a table of particles, resolution, steps, CPU time, mean
   :math:`C_d`, lift amplitude and Strouhal number of each run against the
-  references, with links to the figures.
+  references, with links to the figures;
+* ``report.html``: the same table, each figure's kind coloured, and the
+  figures embedded: one self-contained page (:mod:`sphvortex.post.report`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ import numpy as np
 
 from ..errors import ConfigError
 from ..io.atomic import save_figure, write_text
+from .plots import field_colorbar, fixed_scale_if_roundoff
+from .report import comparison_html, write_html
 
 __all__ = ["STUDIES", "compare", "study_runs"]
 
@@ -89,9 +93,7 @@ def _vm_vorticity(case, cfg, groups, window, n=400):
     part = groups["particles"]
     pts = np.column_stack([X.ravel(), Y.ravel()])
     om = fields.vorticity(pts, part["x"], part["gamma"], model.sigma, model.core)
-    edges_x = np.concatenate([gx - 0.5 * h, [gx[-1] + 0.5 * h]])
-    edges_y = np.concatenate([gy - 0.5 * h, [gy[-1] + 0.5 * h]])
-    return edges_x, edges_y, om.reshape(X.shape)
+    return gx, gy, om.reshape(X.shape)
 
 
 def _row(run, case, cfg, figs) -> dict:
@@ -128,7 +130,7 @@ def _fmt(x, spec=".4g"):
 
 
 def compare(run_dirs, out_dir) -> list[Path]:
-    """Compare cylinder runs (one per method); write the figures and ``report.md``.
+    """Compare cylinder runs (one per method); write the figures, report.md and report.html.
 
     Parameters
     ----------
@@ -172,8 +174,12 @@ def compare(run_dirs, out_dir) -> list[Path]:
     if math.isfinite(refs["cl_amplitude"]):
         for s in (1, -1):
             axes[1].axhline(s * refs["cl_amplitude"], color="m", ls=":")
-    axes[0].set_ylabel("Cd")
-    axes[1].set_ylabel("Cl")
+    if math.isfinite(refs["cl_amplitude"]):
+        axes[1].lines[-1].set_label("±Cl amplitude, 2D simulations")
+    fixed_scale_if_roundoff(axes[1], np.concatenate([r.diagnostics()["cl"] for r, _, _ in loaded]))
+    axes[0].set_ylabel("$C_d$")
+    axes[1].set_ylabel("$C_l$")
+    axes[1].legend(fontsize=8, loc="upper left")
     axes[1].set_xlabel("t [D/U]")
     axes[0].set_ylim(0.0, 3.0)
     axes[0].legend(fontsize=8)
@@ -191,13 +197,11 @@ def compare(run_dirs, out_dir) -> list[Path]:
         if not snaps:
             continue
         if cfg["method"] == "sph":
-            from ..cases.sph_cylinder import binned_field
-
             t, f, lay = case._sph_fields(run, snaps[-1])
             if "vorticity" not in f:
                 continue
             win = ((window[0][0], min(window[0][1], lay.x1)), window[1])
-            ex, ey, om = binned_field(f["x"], f["vorticity"], win, lay.dx)
+            ex, ey, om = case.sph_vorticity_grid(cfg, f, lay, win)
         else:
             attrs, groups = run.read(snaps[-1])
             if "particles" not in groups:
@@ -209,11 +213,11 @@ def compare(run_dirs, out_dir) -> list[Path]:
         lim = max(float(np.nanpercentile(np.abs(p[4]), 99.0)) for p in panels) or 1.0
         fig, axes = plt.subplots(len(panels), 1, figsize=(11, 2.9 * len(panels)), squeeze=False)
         for ax, (method, t, ex, ey, om) in zip(axes[:, 0], panels, strict=True):
-            ax.pcolormesh(ex, ey, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat")
+            mesh = ax.pcolormesh(ex, ey, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
             ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
             ax.set_xlim(*window[0])
             ax.set_ylim(*window[1])
-            ax.set_aspect("equal")
+            field_colorbar(fig, ax, mesh, "ω [U/D]")
             ax.set_title(f"{_STYLE.get(method, ('', method))[1]}: vorticity at t = {t:.4g} D/U")
         fig.tight_layout()
         written.append(out / "vorticity.png")
@@ -232,16 +236,21 @@ def compare(run_dirs, out_dir) -> list[Path]:
             p = groups["particles"]
             w = np.asarray(p["omega"])
             lim = max(float(np.percentile(np.abs(w), 99.0)), 1e-12)
-            ax.scatter(p["x"][:, 0], p["x"][:, 1], c=w, s=0.3, cmap="RdBu_r", vmin=-lim, vmax=lim)
+            sc = ax.scatter(
+                p["x"][:, 0], p["x"][:, 1], c=w, s=0.3, cmap="RdBu_r", vmin=-lim, vmax=lim
+            )
             title = f"vortex method: {len(w)} vortices at t = {float(attrs['t']):.4g} D/U"
             far = groups.get("far_wake")
             if far is not None and len(far["gamma"]):
                 g = np.asarray(far["gamma"])
-                ax.scatter(far["x"][:, 0], far["x"][:, 1], c=np.sign(g), s=2.0, cmap="RdBu_r",
-                           vmin=-1.5, vmax=1.5, marker="s")  # fmt: skip
-                title += f" and {len(g)} merged far-wake elements (squares)"
+                # sign colours, not the vorticity scale: a merged element carries the
+                # circulation of many vortices over a far-wake cell
+                colour = np.where(g > 0.0, "#b2182b", "#2166ac")
+                ax.scatter(far["x"][:, 0], far["x"][:, 1], c=colour, s=9.0, marker="s",
+                           edgecolors="k", linewidths=0.2)  # fmt: skip
+                title += f"; {len(g)} merged far-wake elements (squares, red Γ > 0)"
             ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
-            ax.set_aspect("equal")
+            field_colorbar(fig, ax, sc, "ω of the vortex [U/D]")
             ax.set_title(title, fontsize=9)
         fig.tight_layout()
         written.append(out / "vm_wake.png")
@@ -263,6 +272,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
         ax.set_xlim(lay.x0, lay.x1)
         ax.set_ylim(lay.y0, lay.y1)
         ax.set_aspect("equal")
+        ax.set_xlabel("x/D")
+        ax.set_ylabel("y/D")
         ax.set_title(f"SPH: the {k} oldest particles by creation id, t = {t:.4g} D/U")
         fig.tight_layout()
         written.append(out / "streakline.png")
@@ -270,19 +281,15 @@ def compare(run_dirs, out_dir) -> list[Path]:
         plt.close(fig)
         break
 
-    # -- the table
+    # -- the table: report.md, and report.html from the same rows
     rows = [_row(run, case, cfg, _figures(case, run)) for run, case, cfg in loaded]
-    lines = [
-        f"# Cylinder at Re = {re:g}: " + " vs ".join(_STYLE.get(r["method"], ("", r["method"]))[1]
-                                                   for r in rows),
-        "",
-        "| | " + " | ".join(_STYLE.get(r["method"], ("", r["method"]))[1] for r in rows)
-        + " | reference |",
-        "|---|" + "---|" * (len(rows) + 1),
-    ]  # fmt: skip
+    methods = [_STYLE.get(r["method"], ("", r["method"]))[1] for r in rows]
+    title = f"Cylinder at Re = {re:g}: " + " vs ".join(methods)
+    # (label, a value per run, reference, the status of each value's figure or None)
+    table: list[tuple[str, list[str], str, list[str | None]]] = []
 
-    def line(label, values, ref="–"):
-        lines.append(f"| {label} | " + " | ".join(values) + f" | {ref} |")
+    def line(label, values, ref="–", statuses=None):
+        table.append((label, values, ref, statuses or [None] * len(values)))
 
     notes: list[str] = []
     line("resolution", [r["resolution"] for r in rows])
@@ -298,32 +305,49 @@ def compare(run_dirs, out_dir) -> list[Path]:
         ("cl_amplitude", "Cl amplitude", "cl_amplitude"),
         ("strouhal", "St", "st"),
     ):
-        vals = []
+        vals, statuses = [], []
         for r in rows:
             f = r["figs"].get(name)
             if f is None:
                 vals.append("–")
+                statuses.append(None)
                 continue
             vals.append(f"{_fmt(f.value)} ({f.status})")
+            statuses.append(f.status)
             if f.kind == "unchecked":
                 notes.append(f"{r['method']} {label}: unchecked, {f.reason}")
-        line(label, vals, _fmt(refs[key]))
-    lines += [
-        "",
+        line(label, vals, _fmt(refs[key]), statuses)
+    text = (
         "References: St from Williamson's fit; mean Cd and Cl amplitude from 2D simulations "
         "(Liu, Zheng & Sung 1998, interpolated in Re), where the package has them "
         "(St for 50 <= Re <= 200, Cd and Cl for 100 <= Re <= 200; none at Re = 1000, where "
         "the real flow is three-dimensional). A dash: no reference at this Re, fewer than "
         "the periods the shedding analysis needs (`--periods`), or no such column. Each "
         "figure's kind is in brackets: PASS/FAIL against the reference, UNCHECKED when the "
-        "run cannot measure it (its reason below).",
+        "run cannot measure it (its reason below)."
+    )
+    lines = [
+        f"# {title}",
+        "",
+        "| | " + " | ".join(methods) + " | reference |",
+        "|---|" + "---|" * (len(rows) + 1),
+        *(f"| {label} | " + " | ".join(values) + f" | {ref} |" for label, values, ref, _ in table),
+        "",
+        text,
         "",
         *(f"- {n}" for n in notes),
         "",
     ]
-    lines += [f"![{p.stem}]({p.name})" for p in written]
+    images = list(written)
+    lines += [f"![{p.stem}]({p.name})" for p in images]
     written.append(out / "report.md")
     write_text(written[-1], "\n".join(lines) + "\n")
+    runs = [(m, str(run.path)) for m, (run, _, _) in zip(methods, loaded, strict=True)]
+    badges = text.replace("is in brackets", "is in its badge").replace(
+        "UNCHECKED when", "not checked when"
+    )
+    page = comparison_html(title, methods, table, badges, notes, images, runs)
+    written.append(write_html(out / "report.html", page, overwrite=True))
     return written
 
 

@@ -44,6 +44,7 @@ from . import equations as eq
 from .decomposition import NEW_KEY, SlabDecomposition, serial_order
 from .eos import QuadraticEOS, sound_speed
 from .ghosts import COND_MAX, GhostLayer, Wall
+from .interpolation import kernel_interpolate
 from .open_boundaries import InflowBuffer, OpenBoundary, OutflowBuffer
 from .particles import IdAllocator, Particles
 
@@ -1258,35 +1259,20 @@ class WCSPH(Model):
             "p": np.concatenate([np.asarray(g["p"]) for g in parts]),
             "rho": np.concatenate([np.asarray(g["rho"]) for g in parts]),
         }
-        points = np.ascontiguousarray(points, dtype=np.float64)
-        d = self.domain
-        per = any(d.periodic)
-        nl = NeighbourList(
-            points, self.rc, box=(d.lower, d.upper) if per else None,
-            periodic=d.periodic if per else False, sources=xs, geometry=False,
-        )  # fmt: skip
-        args = (self._kcode, self.kernel.sigma, self.h, self.rc**2, points, xs)
-
-        def kernel_sum(v):
-            out = np.empty(len(points))
-            eq.shepard(*args, v, nl.offsets, nl.indices, d.period, out)
-            return out
-
-        def ratio(num, den):
-            # the bulk value of the kernel sum is 1: below 1/2 the point is not in the fluid
-            ok = den > 0.5
-            with np.errstate(invalid="ignore", divide="ignore"):
-                return np.where(ok, num / np.where(ok, den, 1.0), np.nan)
-
-        den = kernel_sum(vs)
-        out = {name: ratio(kernel_sum(vs * v), den) for name, v in cols.items()}
         fluid = groups.get("fluid", {})
+        weights = {}
         if "vorticity" in fluid:
             # the curl is a fluid quantity (buffers carry none): normalised over the fluid
             nf = len(fluid["x"])
-            vf = np.concatenate([vs[:nf], np.zeros(len(xs) - nf)])
-            om = np.concatenate([np.asarray(fluid["vorticity"]), np.zeros(len(xs) - nf)])
-            out["vorticity"] = ratio(kernel_sum(vf * om), kernel_sum(vf))
+            cols["vorticity"] = np.concatenate(
+                [np.asarray(fluid["vorticity"]), np.zeros(len(xs) - nf)]
+            )
+            weights["vorticity"] = np.concatenate([np.ones(nf), np.zeros(len(xs) - nf)])
+        d = self.domain
+        out = kernel_interpolate(
+            points, xs, vs, cols, self.kernel, self.h,
+            lower=d.lower, upper=d.upper, periodic=d.periodic, weights=weights,
+        )  # fmt: skip
         u = np.column_stack([out.pop("u_x"), out.pop("u_y")])
         return {"u": u, **out}
 
