@@ -156,10 +156,10 @@ def test_compare_reuses_only_the_same_study(tmp_path, capsys):
     assert "holds another run (re = 100.0" in capsys.readouterr().out
 
 
-def test_an_overflow_is_a_one_line_error(tmp_path, capsys):
-    # no range refuses Mach 1e-300 yet: c0^2 overflows while the model is built
+def test_a_vanishing_mach_number_is_refused_by_range(tmp_path, capsys):
+    # Mach 1e-300 overflowed c0^2 while the model was built; the range now refuses it
     out = tmp_path / "m"
-    assert main(["run", "taylor-green", "--mach", "1e-300", "--nx", "12", "-d", str(out)]) == 1
+    assert main(["run", "taylor-green", "--mach", "1e-300", "--nx", "12", "-d", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert err.count("\n") == 0 and "OverflowError" in err and "Traceback" not in err
+    assert err.count("\n") == 0 and "mach" in err and "0.005 <= x <= 0.5" in err
     assert not out.exists()

@@ -207,3 +207,40 @@ def test_hex_lattice_reaches_the_fluid_walls_and_inflow():
     assert np.allclose(d[interior, 1:], a, rtol=0.02)
     assert model.ghosts.kind == "hex"
     assert all(b.lattice == "hex" for b in model._open)
+
+
+def test_spin_pulse_breaks_the_symmetry_and_only_while_it_lasts():
+    from sphvortex.cases.sph_cylinder import spin_pulse
+
+    v = spin_pulse(2.0, 1.0, 0.5)
+    xw = np.array([[0.5, 0.0], [0.0, 0.5]])
+    assert np.all(v(xw, 0.99) == 0.0) and np.all(v(xw, 1.51) == 0.0)
+    # at the middle of the pulse Ω = Ω0: e_z × x, tangential, |u| = Ω0 R
+    assert v(xw, 1.25) == pytest.approx(np.array([[0.0, 1.0], [-1.0, 0.0]]))
+    small = {"method": "sph", "threads": 1, "resolution": 8, "upstream": 3.0,
+             "downstream": 3.0, "width": 4.0, "fluid": "lattice"}  # fmt: skip
+    with pytest.raises(ConfigError, match="sph_kick"):
+        resolve(CASE, {}, {"method": "vm", "sph_kick": 1.0})
+    assert resolve(CASE, {}, small)["sph_kick"] == 0.0
+
+    def moments(extra):
+        cfg = resolve(CASE, {}, {**small, **extra})
+        model = CASE.build(cfg)
+        t, k, out = 0.0, 0, []
+        while t < 0.14:
+            dt = cfg["cfl"] * model.stable_dt(t)
+            model.step(t, dt, k)
+            t, k = t + dt, k + 1
+            d = model.diagnostics(t)
+            out.append((t, d["moment"], d["cl"]))
+        return np.array(out)
+
+    still = moments({})
+    spun = moments({"sph_kick": 1.0, "kick_start": 0.05, "kick_duration": 0.1})
+    # the same run, step for step, until the pulse starts
+    before = spun[:, 0] < 0.05
+    during = (spun[:, 0] > 0.07) & (spun[:, 0] < 0.13)
+    assert before.any() and np.array_equal(spun[before], still[before])
+    # then the fluid resists the wall turning counter-clockwise: a clockwise moment,
+    # far above the small channel's residual asymmetry
+    assert during.any() and np.all(spun[during, 1] < -1e3 * np.max(np.abs(still[:, 1])))

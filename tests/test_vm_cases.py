@@ -239,3 +239,48 @@ def test_a_figure_without_reference_is_reported_not_checked():
     d = f.as_dict()
     assert d["checked"] is False and d["value"] == 0.24
     assert Figure("strouhal", 0.18, 0.1802, 0.05, True).checked
+
+
+class _SteadyRun:
+    """What the steady figures read of a run: diagnostics and the wake rows."""
+
+    def __init__(self, t, cd):
+        self.t, self.cd = np.asarray(t), np.asarray(cd)
+
+    def diagnostics(self):
+        return {
+            "t": self.t,
+            "cd": self.cd,
+            "cd_pressure": 0.65 * self.cd,
+            "cd_friction": 0.35 * self.cd,
+        }
+
+
+def _steady(monkeypatch, t, cd, lr=2.24, front=126.3):
+    case = Cylinder()
+    rows = [{"t": float(t[-1]), "separation_upper": front, "separation_lower": -front, "lr": lr}]
+    monkeypatch.setattr(case, "wake", lambda run: rows)
+    refs = case.steady_references(40.0)
+    return {f.name: f for f in case.steady_figures(_SteadyRun(t, cd), refs)}
+
+
+def test_cylinder_steady_figures_at_re40(monkeypatch):
+    # the published range: Cd 1.498-1.522, L/D 2.13-2.345, separation 53.5-53.8 deg from the rear
+    assert Cylinder().steady_references(140.0) is None
+    refs = Cylinder().steady_references(40.0)
+    assert refs["cd_steady"][:2] == pytest.approx((1.51, 0.012))
+    t = np.linspace(0.0, 40.0, 401)
+    figs = _steady(monkeypatch, t, 1.51 + 0.3 * np.exp(-t / 3.0))
+    assert figs["cd_steady"].kind == "checked" and figs["cd_steady"].passed
+    assert figs["recirculation_length"].passed and figs["separation_from_rear"].passed
+    assert figs["cd_friction_steady"].kind == "unchecked"
+    # a drag 3 % low fails; a separation 9 degrees late fails
+    figs = _steady(monkeypatch, t, np.full_like(t, 1.465), front=135.0)
+    assert figs["cd_steady"].passed is False and figs["separation_from_rear"].passed is False
+    # still drifting, or too short: nothing is judged
+    drifting = _steady(monkeypatch, t, 1.5 + 0.5 * np.exp(-t / 20.0))
+    assert (
+        drifting["cd_steady"].kind == "unchecked" and "not steady" in drifting["cd_steady"].reason
+    )
+    short = _steady(monkeypatch, t[:150], np.full(150, 1.51))
+    assert short["cd_steady"].kind == "unchecked" and "too short" in short["cd_steady"].reason

@@ -800,6 +800,7 @@ def summarize(case, outdir: str | Path) -> dict:
         "passed": passed,
         "verdict": verdict,
         "counts": counts,
+        "settings": case.settings(case.config_of(run)),
         "figures": [f.as_dict() for f in figures],
     }
     write_json(run.path / "summary.json", summary)

@@ -20,6 +20,11 @@ cases = Registry("case")
 CHECKED, SELF_CHECK, UNCHECKED = "checked", "self-check", "unchecked"
 KINDS = (CHECKED, SELF_CHECK, UNCHECKED)
 
+#: the smallest Mach number U/c0 an SPH case accepts: the acoustic step scales with
+#: it, so 0.005 already takes 20 times the steps of the usual 0.1, and below it a
+#: run would take months of steps for a compressibility error already under 0.003 %
+MACH_MIN = 0.005
+
 
 @dataclass
 class Figure:
@@ -230,6 +235,11 @@ class Case:
     def summary(self, run) -> list[Figure]:
         """Figures of merit of a run (``run`` is a :class:`sphvortex.io.rundir.RunDir`)."""
         return []
+
+    def settings(self, cfg: dict) -> dict:
+        """Settings a reader of summary.json must see beside the figures (e.g. a
+        symmetry-breaking pulse); ``{}`` by default."""
+        return {}
 
     def plot(self, run) -> list:
         """Write the case's plots into ``run.path / 'plots'``; return their paths."""

@@ -57,9 +57,10 @@ __all__ = [
     "PACK_WIDTH",
     "SPHCylinderLayout",
     "axis_profile",
-    "binned_field",
     "ramp_speed",
+    "spin_pulse",
     "wall_profile",
+    "wall_shear",
 ]
 
 #: Width of the zone around the body whose fluid is packed [D]: the lattice
@@ -115,18 +116,32 @@ class SPHCylinderLayout:
         area = (self.x1 - self.x0) * (self.y1 - self.y0) - 0.25 * math.pi * self.D**2
         return int(area / self.dx**2)
 
+    def kernel_and_h(self, scheme: str, h_over_dx: float | None = None):
+        """The smoothing kernel and length of :meth:`model` (for interpolating snapshots)."""
+        from ..core.kernels import get_kernel
+
+        defaults = {p.name: p.default for p in schemes[scheme]._params}
+        kernel = get_kernel(defaults["kernel"], 2)
+        hdx = h_over_dx if h_over_dx is not None else kernel.h_over_dx
+        return kernel, hdx * self.dx
+
     def model(
         self, scheme, integrator, re, mach, ramp, p0, acoustics="non-reflecting",
-        ghosts="fitted", fluid="packed", lattice="square", **extra,
+        ghosts="fitted", fluid="packed", lattice="square", spin=None, **extra,
     ):  # fmt: skip
-        """The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`).
+        r"""The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`).
 
         ``ghosts`` is the cylinder wall's ghost layout (:class:`~sphvortex.sph.ghosts.Wall`);
         ``fluid="packed"`` packs the fluid within :data:`PACK_WIDTH` of the body
         against its ghost rings (:func:`~sphvortex.sph.packing.pack_near`),
         ``"lattice"`` leaves the lattice cut around it. ``lattice`` is the fluid's
         (:mod:`sphvortex.sph.lattice`), continued by the side walls' ghosts and the
-        inflow's new layers.
+        inflow's new layers. ``spin = (Ω0, t0, τ)`` turns the cylinder's wall for a
+        moment to break the symmetry, as the vortex method's rotation pulse,
+        :math:`\Omega(t) = \Omega_0 \sin(\pi (t - t_0)/\tau)` on
+        :math:`[t_0, t_0 + \tau]`: the wall's surface velocity
+        :math:`\Omega(t)\,e_z \times x` enters the no-slip ghosts (the contour
+        stays where it is, exact for a circle).
         """
         if scheme not in schemes:
             raise ConfigError(
@@ -156,7 +171,8 @@ class SPHCylinderLayout:
                  name="bottom", loads=False),
             Wall(Rectangle([x0 - pad - span, y1], [x1 + pad + span, y1 + span]), slip="free-slip",
                  name="top", loads=False),
-            Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D, ghosts=ghosts),
+            Wall(cyl, slip="no-slip", name="", ref_velocity=U, ref_length=D, ghosts=ghosts,
+                 surface_velocity=None if spin is None else spin_pulse(*spin)),
         ]  # fmt: skip
         nr = acoustics == "non-reflecting"
         bounds = [
@@ -181,6 +197,58 @@ class SPHCylinderLayout:
             p0=p0 * U * U,
             **extra,
         )
+
+
+def spin_pulse(omega0: float, t0: float, tau: float):
+    r"""Surface velocity :math:`\Omega(t)\,e_z \times x` of a wall turning about the origin,
+    :math:`\Omega = \Omega_0 \sin(\pi (t - t_0)/\tau)` on :math:`[t_0, t_0 + \tau]`, 0 otherwise."""
+    omega0, t0, tau = float(omega0), float(t0), float(tau)
+    if not (math.isfinite(omega0) and math.isfinite(t0) and tau > 0.0):
+        raise ConfigError("spin", f"got ({omega0}, {t0}, {tau}); allowed: finite, duration > 0")
+
+    def velocity(xw, t):
+        om = omega0 * math.sin(math.pi * (t - t0) / tau) if t0 <= t <= t0 + tau else 0.0
+        xw = np.asarray(xw, dtype=np.float64)
+        return om * np.column_stack([-xw[:, 1], xw[:, 0]])
+
+    return velocity
+
+
+def wall_shear(x, u, radius, dx, rows: float = 3.0, n: int = 72):
+    r"""Wall vorticity :math:`\omega_w = \partial u_t/\partial n` of an SPH cylinder, from the
+    velocity profile of the first ``rows`` particle rows.
+
+    In a window about each of ``n`` polar angles (:math:`2\Delta x` long, at
+    least :math:`360°/n` wide) a least-squares fit :math:`u_t = a y + b y^2`
+    (no slip at the wall, :math:`y` the distance from it, :math:`u_t` along the
+    counter-clockwise tangent) gives :math:`\omega_w = a`, the sign convention of
+    the vortex method's wall vorticity. The particles' own vorticity at
+    0.5-1.5 Δx off the wall is not the wall's: its sign changes well behind the
+    separation point. The friction of (3-9) is the momentum exchange with the
+    ghosts; :math:`\mu\oint\omega_w` is the same stress from the profile.
+
+    Returns
+    -------
+    polar, omega_w : ndarray
+        The window centres [rad, about the centre, ``(-π, π]``] and the fitted
+        slopes [U/D in the case's units], NaN where a window holds fewer than 3
+        particles.
+    """
+    x, u = np.asarray(x, dtype=np.float64), np.asarray(u, dtype=np.float64)
+    y = np.hypot(x[:, 0], x[:, 1]) - radius
+    near = (y > 0.0) & (y < rows * dx)
+    phi = np.arctan2(x[near, 1], x[near, 0])
+    ut = u[near, 0] * -np.sin(phi) + u[near, 1] * np.cos(phi)
+    yy = y[near]
+    half = 0.5 * max(2.0 * dx / radius, 2.0 * np.pi / n)
+    centres = -np.pi + (np.arange(n) + 0.5) * (2.0 * np.pi / n)
+    out = np.full(n, np.nan)
+    for k, c in enumerate(centres):
+        s = np.abs(np.angle(np.exp(1j * (phi - c)))) <= half
+        if np.count_nonzero(s) >= 3:
+            A = np.column_stack([yy[s], yy[s] ** 2])
+            out[k] = np.linalg.lstsq(A, ut[s], rcond=None)[0][0]
+    return centres, out
 
 
 def wall_profile(x, values, radius, dx, bins=None):
@@ -215,19 +283,3 @@ def axis_profile(x, u, s, dx):
     if np.count_nonzero(ok) < 2:
         return np.full_like(s, np.nan)
     return np.interp(s, mid[ok], su[ok] / c[ok])
-
-
-def binned_field(x, values, window, h):
-    """``values`` of particles averaged per cell of a grid of spacing ``h`` over ``window``.
-
-    Returns the cell edges along x and y and the ``(ny, nx)`` means (NaN where
-    a cell holds no particle), for ``pcolormesh``.
-    """
-    (x0, x1), (y0, y1) = window
-    nx, ny = max(round((x1 - x0) / h), 1), max(round((y1 - y0) / h), 1)
-    sel = (x[:, 0] >= x0) & (x[:, 0] < x1) & (x[:, 1] >= y0) & (x[:, 1] < y1)
-    rng = [[x0, x1], [y0, y1]]
-    s, ex, ey = np.histogram2d(x[sel, 0], x[sel, 1], bins=(nx, ny), range=rng, weights=values[sel])
-    c, _, _ = np.histogram2d(x[sel, 0], x[sel, 1], bins=(nx, ny), range=rng)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return ex, ey, np.where(c > 0, s / np.maximum(c, 1), np.nan).T

@@ -42,7 +42,8 @@ from ..core.geometry import Circle
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
 from ..io.atomic import save_figure
-from .base import Case, Figure, cases
+from ..post.plots import field_colorbar, fixed_scale_if_roundoff
+from .base import MACH_MIN, Case, Figure, cases
 
 _CORES = tuple(cores)
 
@@ -496,10 +497,12 @@ class CylinderFlow(Case):
                     ax.plot(tr, y, style, label=label, ms=4)
         lo = np.percentile(d["cd"][1:], 1.0)
         axes[0].set_ylim(min(0.0, lo), max(2.5, 1.2 * np.percentile(d["cd"][1:], 90.0)))
-        for ax, name in zip(axes, ("drag", "lift"), strict=True):
+        fixed_scale_if_roundoff(axes[1], d["cl"][1:])
+        for ax, name, sym in zip(axes, ("drag", "lift"), ("C_d", "C_l"), strict=True):
             ax.set_xlabel("t [D/U]")
+            ax.set_ylabel(f"${sym}$")
             ax.set_title(f"{name}, Re = {run.config['re']:g}")
-            ax.legend(fontsize=7)
+            ax.legend(fontsize=7, loc="upper right")
         fig.tight_layout()
         out = run.plots / "forces.png"
         save_figure(fig, out)
@@ -534,20 +537,20 @@ class CylinderFlow(Case):
         fig, axes = plt.subplots(1, 3, figsize=(15, 3.6), gridspec_kw={"width_ratios": [2.6, 1, 1]})
         ax = axes[0]
         lim = max(np.percentile(np.abs(om), 99.5), 1e-12)
-        ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+        mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
         ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
-        ax.set_aspect("equal")
+        field_colorbar(fig, ax, mesh, "ω [U/D]")
         ax.set_title(f"vorticity, t = {attrs['t']:.4g} D/U, {len(part['gamma'])} vortices")
-        ax.set_xlabel("x/D")
-        ax.set_ylabel("y/D")
         th = np.degrees(wall["theta"])
         o = np.argsort(th)
         axes[1].plot(th[o], wall["cp"][o])
         axes[1].set_xlabel("θ from the front [deg]")
+        axes[1].set_ylabel("$C_p$")
         axes[1].set_title("Cp(θ)")
         axes[2].plot(th[o], wall["omega"][o])
         axes[2].axhline(0.0, color="k", lw=0.5)
         axes[2].set_xlabel("θ from the front [deg]")
+        axes[2].set_ylabel("$ω_w$ [U/D]")
         axes[2].set_title("wall vorticity")
         fig.tight_layout()
         out = run.plots / "wake.png"
@@ -731,7 +734,10 @@ class Cylinder(CylinderFlow):
     (Re = 200) of the same authors. Shedding is triggered by a short pulse of
     the cylinder over ``--kick-duration`` from ``--kick-start``: a rotation
     (``--kick`` in U/R, the default) or, as in the paper, a motion across the
-    stream (``--kick-mode translation``, ``--kick`` in U). The start is
+    stream (``--kick-mode translation``, ``--kick`` in U). SPH takes no pulse by
+    default (the paper's SPH sheds without one); ``--sph-kick`` (in U/R) spins its
+    cylinder wall over the same window, the same pulse as the vortex method's
+    rotation. summary.json's ``settings`` names the pulse of the run. The start is
     impulsive, or smooth over ``--start-time`` (``--start smooth``); forces are
     those on the body in the inertial frame (added mass included).
     """
@@ -790,6 +796,9 @@ class Cylinder(CylinderFlow):
         Param("kick", 0.5, "peak of the pulse: rotation rate [U/R] or cross speed [U]", float),
         Param("kick_start", 3.0, "start of the pulse [D/U]", float, low=0.0),
         Param("kick_duration", 1.0, "duration of the pulse [D/U]", float, 0.0, low_open=True),
+        Param("sph_kick", 0.0, "sph: peak rotation rate of a spin pulse of the cylinder over "
+              "--kick-start, --kick-duration [U/R] (0: none; the paper's SPH sheds without "
+              "one)", float, -10.0, 10.0),
         Param("periods", 10, "shedding periods analysed", int, low=2, high=1000),
         # a body-fitted grid of h/2 near the wall: +0.5 % mean Cd at Re = 140 for +5 % cost
         # (docs/validation.md)
@@ -804,7 +813,7 @@ class Cylinder(CylinderFlow):
               2.0, 1000.0),
         Param("width", 12.0, "sph: distance between the free-slip side walls [D]", float,
               2.0, 1000.0),
-        Param("mach", 0.1, "sph: U / c0", float, 0.0, 0.5, low_open=True),
+        Param("mach", 0.1, "sph: U / c0", float, MACH_MIN, 0.5),
         Param("p0", 1.0, "sph: background pressure of (3-1) [ρU²]", float, 0.0, 1e4),
         Param("acoustics", "non-reflecting", "sph: open boundaries non-reflecting (Lastiwka "
               "et al. 2009) or reflecting", str, choices=("non-reflecting", "reflecting")),
@@ -828,12 +837,12 @@ class Cylinder(CylinderFlow):
               "streakline (the paper: 0.7 of 4.4 million)", float, 0.0, 1.0, low_open=True),
     )  # fmt: skip
     method_params = {
-        "vm": ("kick_mode", "kick", "kick_start", "kick_duration", "core", "core_ratio",
+        "vm": ("kick_mode", "kick", "core", "core_ratio",
                "diffusion", "diffusion_every", "drop_tol", "grid_h", "band_spacing",
                "max_particles", "wake_cut", "far_wake", "far_cell", "fmm_tol", "probes"),
         "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics", "ghosts",
                 "fluid", "lattice", "shift_correction", "h_over_dx", "delta", "shift_max",
-                "streak_fraction"),
+                "streak_fraction", "sph_kick"),
     }  # fmt: skip
     # the validated setting of docs/validation.md: 10 periods of developed shedding by
     # t = 100, the wake kept over 10 D behind the body
@@ -885,12 +894,35 @@ class Cylinder(CylinderFlow):
         out.update({k: cfg[k] for k in ("h_over_dx", "delta", "shift_max") if cfg[k] is not None})
         return out
 
+    def settings(self, cfg: dict) -> dict:
+        """The symmetry-breaking pulse of the run (none, the VM's or SPH's)."""
+        if cfg["method"] == "sph":
+            amp, unit, mode = cfg["sph_kick"], "U/R", "rotation"
+        else:
+            amp = cfg["kick"]
+            mode = cfg["kick_mode"]
+            unit = "U/R" if mode == "rotation" else "U"
+        if amp == 0.0:
+            return {"symmetry_breaking": "none"}
+        return {
+            "symmetry_breaking": (
+                f"{mode} pulse, peak {amp:g} {unit}, sin over "
+                f"[{cfg['kick_start']:g}, {cfg['kick_start'] + cfg['kick_duration']:g}] D/U"
+            )
+        }
+
+    def _sph_spin(self, cfg):
+        """The SPH spin pulse ``(Ω0 [1/time], t0, τ)``, or None without one."""
+        if cfg["sph_kick"] == 0.0:
+            return None
+        return (cfg["sph_kick"] * self.U / (0.5 * self.D), cfg["kick_start"], cfg["kick_duration"])
+
     def build(self, cfg):
         if cfg["method"] == "sph":
             return self.sph_layout(cfg).model(
                 cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
                 cfg["p0"], acoustics=cfg["acoustics"], ghosts=cfg["ghosts"], fluid=cfg["fluid"],
-                lattice=cfg["lattice"],
+                lattice=cfg["lattice"], spin=self._sph_spin(cfg),
                 **self._sph_numerics(cfg),
             )  # fmt: skip
         rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
@@ -953,6 +985,26 @@ class Cylinder(CylinderFlow):
         return float(attrs["t"]), f, lay
 
     @staticmethod
+    def sph_vorticity_grid(cfg, fluid, lay, window):
+        """The particle curl on a grid of spacing Δx/2 over ``window``, interpolated with
+        the run's kernel (:func:`~sphvortex.sph.interpolation.kernel_interpolate`).
+
+        Returns the grid's x and y (cell centres) and the ``(ny, nx)`` values, NaN
+        inside the body.
+        """
+        from ..sph.interpolation import kernel_interpolate
+
+        (x0, x1), (y0, y1) = window
+        kernel, h = lay.kernel_and_h(cfg["scheme"], cfg["h_over_dx"])
+        step = 0.5 * lay.dx
+        gx, gy = np.arange(x0, x1 + 0.5 * step, step), np.arange(y0, y1 + 0.5 * step, step)
+        X, Y = np.meshgrid(gx, gy)
+        pts = np.column_stack([X.ravel(), Y.ravel()])
+        vol = fluid["m"] / fluid["rho"]
+        om = kernel_interpolate(pts, fluid["x"], vol, {"w": fluid["vorticity"]}, kernel, h)["w"]
+        return gx, gy, om.reshape(X.shape)
+
+    @staticmethod
     def streak_particles(cfg, fluid) -> np.ndarray:
         """Indices of the oldest ``streak_fraction`` of the SPH particles by creation id."""
         k = max(int(cfg["streak_fraction"] * len(fluid["id"])), 1)
@@ -961,21 +1013,21 @@ class Cylinder(CylinderFlow):
     def wake(self, run) -> list[dict]:
         r"""As :meth:`CylinderFlow.wake`; for SPH from the particles at the wall and on the axis.
 
-        SPH: wall vorticity = mean particle vorticity of the first layer per
-        5° sector (:func:`~sphvortex.cases.sph_cylinder.wall_profile`), axis
+        SPH: wall vorticity fitted to the velocity profile of the first three
+        particle rows (:func:`~sphvortex.cases.sph_cylinder.wall_shear`), axis
         velocity = mean of the particles within :math:`\Delta x` of the axis.
         """
         if self.config_of(run)["method"] != "sph":
             return super().wake(run)
         from ..vortex import fields
-        from .sph_cylinder import axis_profile, wall_profile
+        from .sph_cylinder import axis_profile, wall_shear
 
         rows = []
         for path in run.snapshots():
             t, f, lay = self._sph_fields(run, path)
             if "vorticity" not in f:
                 continue
-            polar, om = wall_profile(f["x"], f["vorticity"], 0.5 * self.D, lay.dx)
+            polar, om = wall_shear(f["x"], f["u"], 0.5 * self.D, lay.dx)
             ok = np.isfinite(om)
             up, lo = fields.separation_angles(polar[ok], om[ok])
             s = self.axis[self.axis < lay.x1 - lay.dx]
@@ -1002,7 +1054,7 @@ class Cylinder(CylinderFlow):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        from .sph_cylinder import binned_field, wall_profile
+        from .sph_cylinder import wall_profile, wall_shear
 
         snaps = run.snapshots()
         if not snaps:
@@ -1013,19 +1065,20 @@ class Cylinder(CylinderFlow):
             return []
         cfg = self.config_of(run)
         (x0, x1), (y0, y1) = self.plot_window
-        window = ((max(x0, lay.x0), min(x1, lay.x1)), (max(y0, lay.y0), min(y1, lay.y1)))
-        fig = plt.figure(figsize=(15, 7.2))
+        x0, x1, y0, y1 = max(x0, lay.x0), min(x1, lay.x1), max(y0, lay.y0), min(y1, lay.y1)
+        fig = plt.figure(figsize=(15, 7.6))
         grid = fig.add_gridspec(2, 3, width_ratios=[2.6, 1, 1])
         ax = fig.add_subplot(grid[0, :])
-        ex, ey, om = binned_field(f["x"], f["vorticity"], window, lay.dx)
+        gx, gy, om = self.sph_vorticity_grid(cfg, f, lay, ((x0, x1), (y0, y1)))
         lim = (
             max(float(np.nanpercentile(np.abs(om), 99.5)), 1e-12) if np.any(np.isfinite(om)) else 1
         )
-        ax.pcolormesh(ex, ey, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="flat")
+        mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
         ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
-        ax.set_aspect("equal")
-        ax.set_title(f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (cell means)")
-        ax.set_ylabel("y/D")
+        field_colorbar(fig, ax, mesh, "ω [U/D]")
+        ax.set_title(
+            f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (kernel interpolation)"
+        )
         ax = fig.add_subplot(grid[1, 0])
         old = self.streak_particles(cfg, f)
         k = len(old)
@@ -1034,19 +1087,23 @@ class Cylinder(CylinderFlow):
         ax.set_xlim(lay.x0, lay.x1)
         ax.set_ylim(lay.y0, lay.y1)
         ax.set_aspect("equal")
-        ax.set_title(f"streakline: the {k} oldest particles by creation id")
+        ax.set_title(f"the {k} oldest particles (by creation id)")
         ax.set_xlabel("x/D")
-        for ax, key, title in (
-            (fig.add_subplot(grid[1, 1]), "cp", "Cp(θ), first particle layer"),
-            (fig.add_subplot(grid[1, 2]), "vorticity", "wall vorticity, first layer"),
-        ):
-            polar, v = wall_profile(f["x"], f[key], 0.5 * self.D, lay.dx)
+        ax.set_ylabel("y/D")
+        curves = (
+            (wall_profile(f["x"], f["cp"], 0.5 * self.D, lay.dx), fig.add_subplot(grid[1, 1]),
+             "Cp(θ), first particle layer", "$C_p$"),
+            (wall_shear(f["x"], f["u"], 0.5 * self.D, lay.dx), fig.add_subplot(grid[1, 2]),
+             "wall vorticity, fitted to 3 rows", "$ω_w$ [U/D]"),
+        )  # fmt: skip
+        for (polar, v), ax, title, ylabel in curves:
             # from the front stagnation point (θ = 0 at x < 0), as the VM plot
             th = np.degrees(np.mod(polar + np.pi, 2.0 * np.pi))
             o = np.argsort(th)
             ax.plot(th[o], v[o])
             ax.axhline(0.0, color="k", lw=0.5)
             ax.set_xlabel("θ from the front [deg]")
+            ax.set_ylabel(ylabel)
             ax.set_title(title)
         fig.tight_layout()
         out = run.plots / "wake.png"
@@ -1054,11 +1111,121 @@ class Cylinder(CylinderFlow):
         plt.close(fig)
         return [out]
 
+    #: Reynolds numbers with published steady values (``cylinder_2d_re40_steady.csv``)
+    steady_tables = (40.0,)
+    #: the window of the steady figures: the last this many D/U of the run
+    steady_window = 10.0
+    #: a run is steady when Cd moves by less than this fraction over the window
+    steady_drift = 0.005
+
+    def steady_references(self, re: float) -> dict | None:
+        """Published steady values at ``re`` as ``{figure: (reference, tolerance, source)}``.
+
+        The reference is the middle of the sources' range and the tolerance its
+        half-width (the spread between the sources is the reference's
+        uncertainty); None where the package holds no steady table.
+        """
+        from .. import data
+
+        if float(re) not in self.steady_tables:
+            return None
+        rows = data.read_csv("cylinder_2d_re40_steady.csv")
+
+        def band(key):
+            vals = [float(r[key]) for r in rows if r[key]]
+            names = ", ".join(r["source"] for r in rows if r[key])
+            lo, hi = min(vals), max(vals)
+            return 0.5 * (lo + hi), 0.5 * (hi - lo), names
+
+        return {
+            "cd_steady": band("Cd"),
+            "recirculation_length": band("L_over_D"),
+            "separation_from_rear": band("theta_s_from_rear_deg"),
+            "cd_pressure_steady": band("Cd_pressure"),
+            "cd_friction_steady": band("Cd_friction"),
+        }
+
+    def steady_figures(self, run, refs: dict) -> list[Figure]:
+        """Steady-flow figures: mean Cd (and parts) over the last :attr:`steady_window`,
+        recirculation length and separation angle at the last snapshot (``wake.csv``).
+
+        Checked against the published range where it is a range of several
+        sources; a value from one source (the pressure and friction parts) is
+        shown unchecked beside it. All are unchecked while Cd still drifts by
+        more than :attr:`steady_drift` over the window.
+        """
+        d = run.diagnostics()
+        t = np.asarray(d["t"], dtype=float)
+        sel = t >= t.max() - self.steady_window
+        why = None
+        if t.max() < 2.0 * self.steady_window or np.count_nonzero(sel) < 10:
+            why = f"the run is too short for a steady window of {self.steady_window:g} D/U"
+        cd = np.asarray(d["cd"], dtype=float)[sel]
+        fifth = max(len(cd) // 5, 1)
+        drift = float(np.mean(cd[-fifth:]) - np.mean(cd[:fifth])) if len(cd) else math.nan
+        mean = {k: float(np.mean(np.asarray(d[k], dtype=float)[sel])) for k in d if
+                k in ("cd", "cd_pressure", "cd_friction")}  # fmt: skip
+        if why is None and not abs(drift) <= self.steady_drift * abs(mean["cd"]):
+            why = (
+                f"not steady: Cd moves by {drift:+.4f} over the last {self.steady_window:g} D/U "
+                f"(more than {100 * self.steady_drift:g} %): run longer"
+            )
+        rows = self.wake(run)
+        last = rows[-1] if rows else {}
+        lr = float(last.get("lr", math.nan))
+        up, lo = (
+            float(last.get("separation_upper", math.nan)),
+            float(last.get("separation_lower", math.nan)),
+        )
+        sep = 180.0 - 0.5 * (abs(up) + abs(lo))
+        win = f"mean over the last {self.steady_window:g} D/U"
+        out = [
+            Figure.self_check(
+                "cd_steady_drift", drift, 0.0, self.steady_drift * abs(mean["cd"]),
+                source=f"change of Cd over the last {self.steady_window:g} D/U "
+                "(last fifth minus first fifth): the run is steady",
+            ),
+        ]  # fmt: skip
+        for name, value, unit, how in (
+            ("cd_steady", mean["cd"], "", win),
+            ("recirculation_length", lr, "D", "rear of the body to the end of reverse flow"),
+            ("separation_from_rear", sep, "deg", "mean of both sides, from the rear"),
+        ):
+            r, tol, src = refs[name]
+            out.append(Figure(name, value, r, tol, False, f"{src} (their range); {how}", unit))
+        for name, key in (
+            ("cd_pressure_steady", "cd_pressure"),
+            ("cd_friction_steady", "cd_friction"),
+        ):
+            r, _, src = refs[name]
+            out.append(
+                Figure.unchecked(
+                    name, mean.get(key, math.nan),
+                    f"one source ({src}: {r:g}) without a stated uncertainty; shown beside it",
+                    win,
+                )
+            )  # fmt: skip
+        if why is not None:
+            out = [
+                f
+                if f.name == "cd_steady_drift"
+                else Figure.unchecked(f.name, f.value, why, f.source, f.unit)
+                for f in out
+            ]
+        return out
+
     def summary(self, run):
         from ..post.signals import saturated_periods, shedding
 
         cfg = run.config
         d = run.diagnostics()
+        steady = self.steady_references(cfg["re"])
+        if steady is not None:
+            # below the onset of shedding (Re ~ 47): steady figures, no Strouhal number
+            out = self.steady_figures(run, steady)
+            if cfg.get("method") == "sph":
+                out.extend(self._sph_wall_figures(run))
+            return out
         ref = self.references(cfg["re"])
         # SPH: the drag without the background pressure's discrete share (loads)
         gauge = "cd_background" in d
@@ -1293,17 +1460,17 @@ class CylinderPair(Case):
         fig, axes = plt.subplots(1, 2, figsize=(14, 4), gridspec_kw={"width_ratios": [2.2, 1]})
         ax = axes[0]
         lim = max(np.percentile(np.abs(om), 99.5), 1e-12)
-        ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+        mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
         for c in cs:
             ax.add_patch(plt.Circle(tuple(c), 0.5 * self.D, color="0.4"))
-        ax.set_aspect("equal")
+        field_colorbar(fig, ax, mesh, "ω [U/D]")
         ax.set_title(f"vorticity, t = {attrs['t']:.4g} D/U")
-        ax.set_xlabel("x/D")
-        ax.set_ylabel("y/D")
         for b in (0, 1):
             axes[1].plot(d["t"][1:], d[f"body{b}_cd"][1:], label=f"Cd body {b}")
             axes[1].plot(d["t"][1:], d[f"body{b}_cl"][1:], "--", label=f"Cl body {b}")
         axes[1].set_xlabel("t [D/U]")
+        axes[1].set_ylabel("$C_d$, $C_l$")
+        axes[1].set_title("loads on each body")
         axes[1].legend(fontsize=8)
         fig.tight_layout()
         out = run.plots / "pair.png"

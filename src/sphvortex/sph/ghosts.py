@@ -439,6 +439,8 @@ class GhostLayer:
         #: Volume :math:`V_g` of each ghost (the lattice cell, or its share of a ring's strip).
         self.volume = np.ascontiguousarray(vol[useful])
         self.moving = any(w.motion is not None for w in walls)
+        #: a fixed wall whose surface velocity is a function of time (a lid, a spin pulse)
+        self.sliding = any(w.motion is None and callable(w.surface_velocity) for w in walls)
         self.no_slip = np.array([w.slip == "no-slip" for w in walls])
         self.visc_reflect = np.array([w.viscous_normal == "reflected" for w in walls])
         self.centre0 = np.array([w.centre for w in walls])
@@ -507,10 +509,7 @@ class GhostLayer:
                 ub[sel] = V + om * zr
                 ab[sel] = A + al * zr - om * om * r
             elif w._surface is not None:
-                v = np.asarray(w._surface(xw[sel], t), dtype=np.float64)
-                nn = nrm[sel]
-                # a fixed wall slides along itself only
-                ub[sel] = v - np.sum(v * nn, axis=1)[:, None] * nn
+                ub[sel] = self._sliding_velocity(w, xw[sel], nrm[sel], t)
         self.t = t
         self.x = self.domain.wrap(x)
         self.xw = xw
@@ -520,10 +519,25 @@ class GhostLayer:
         self.ab = ab
         self.centre = centre
 
+    @staticmethod
+    def _sliding_velocity(w, xw, nrm, t) -> np.ndarray:
+        v = np.asarray(w._surface(xw, t), dtype=np.float64)
+        # a fixed wall slides along itself only
+        return v - np.sum(v * nrm, axis=1)[:, None] * nrm
+
     def positions(self, t) -> np.ndarray:
-        """Ghost positions at ``t``."""
+        """Ghost positions at ``t`` (and the wall velocities there)."""
         if self.moving and t != self.t:
             self._set_positions(t)
+        elif self.sliding and t != self.t:
+            # fixed ghosts, but a surface velocity that may change with time
+            ub = self.ub.copy()
+            for b, w in enumerate(self.walls):
+                sel = self.wall == b
+                if w.motion is None and w._surface is not None and sel.any():
+                    ub[sel] = self._sliding_velocity(w, self.xw[sel], self.normal[sel], t)
+            self.ub = ub
+            self.t = t
         return self.x
 
     # ---- interpolation -------------------------------------------------
