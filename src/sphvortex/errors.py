@@ -41,6 +41,40 @@ def check_real(name: str, value, low: float = 0.0, high: float = math.inf, close
     return x
 
 
+def check_positive(name: str, value) -> float:
+    """``value`` as a finite float > 0.
+
+    Raises
+    ------
+    ConfigError
+        Naming ``name``: "allowed: a finite number > 0".
+    """
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError(name, f"got {value!r}; allowed: a finite number > 0") from None
+    if not (math.isfinite(x) and x > 0.0):
+        raise ConfigError(name, f"got {value!r}; allowed: a finite number > 0")
+    return x
+
+
+def check_int(name: str, value, low: int, high: int) -> int:
+    """``value`` as an integer in [low, high] (a float only if it is a whole number).
+
+    Raises
+    ------
+    ConfigError
+        Naming ``name`` and the allowed interval.
+    """
+    try:
+        k = int(value)
+    except (TypeError, ValueError):
+        raise ConfigError(name, f"got {value!r}; allowed: an integer in [{low}, {high}]") from None
+    if k != value or not low <= k <= high:
+        raise ConfigError(name, f"got {value!r}; allowed: an integer in [{low}, {high}]")
+    return k
+
+
 def first_line(exc: BaseException) -> str:
     """The first line of an exception's message (its type name when it has none)."""
     text = str(exc)

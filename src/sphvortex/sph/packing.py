@@ -69,7 +69,7 @@ import numpy as np
 from ..core.geometry import Body
 from ..core.kernels import get_kernel, kernels, shape_by_code
 from ..core.neighbours import NeighbourList
-from ..errors import ConfigError
+from ..errors import ConfigError, check_positive
 from .body_layers import fitted_layer
 from .lattice import Lattice
 
@@ -176,7 +176,7 @@ def body_layer(body: Body, dx: float, thickness: float) -> np.ndarray:
     -------
     ndarray, shape (M, 2)
     """
-    return fitted_layer(body, _positive("dx", dx), _positive("thickness", thickness)).x
+    return fitted_layer(body, check_positive("dx", dx), check_positive("thickness", thickness)).x
 
 
 @dataclass(frozen=True)
@@ -255,9 +255,9 @@ def volume_spread(
     VolumeSpread
     """
     k = _kernel(kernel)
-    h = (k.h_over_dx if h_over_dx is None else _positive("h_over_dx", h_over_dx)) * dx
+    h = (k.h_over_dx if h_over_dx is None else check_positive("h_over_dx", h_over_dx)) * dx
     x = np.ascontiguousarray(x, dtype=np.float64)
-    near = _near_bodies(x, bodies, _positive("band", band) * k.radius(h))
+    near = _near_bodies(x, bodies, check_positive("band", band) * k.radius(h))
     if region is not None:
         near &= region.signed_distance(x) < -k.radius(h)
     solid = np.asarray(solid, dtype=np.float64).reshape(-1, 2)
@@ -280,16 +280,6 @@ def _near_bodies(x, bodies, width):
         d = b.signed_distance(x)
         near |= (d > 0.0) & (d < width)
     return near
-
-
-def _positive(name, v):
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0") from None
-    if not (v > 0.0 and math.isfinite(v)):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0")
-    return v
 
 
 def _kernel(name):
@@ -403,18 +393,18 @@ class Packer:
             raise ConfigError("x", f"need (N, 2) positions with N >= 1, got shape {x.shape}")
         if not np.all(np.isfinite(x)):
             raise ConfigError("x", "non-finite positions")
-        self.dx = dx = _positive("dx", dx)
+        self.dx = dx = check_positive("dx", dx)
         self.kernel = _kernel(kernel)
-        hdx = self.kernel.h_over_dx if h_over_dx is None else _positive("h_over_dx", h_over_dx)
+        hdx = self.kernel.h_over_dx if h_over_dx is None else check_positive("h_over_dx", h_over_dx)
         self.h = hdx * dx
         self.rc = self.kernel.radius(self.h)
-        self.dt = _positive("cfl", cfl) * self.h
+        self.dt = check_positive("cfl", cfl) * self.h
         if cfl > 1.0:
             raise ConfigError("cfl", f"got {cfl}; allowed: 0 < cfl <= 1")
         self.beta = float(damping) / dx
         if not (math.isfinite(self.beta) and self.beta >= 0.0):
             raise ConfigError("damping", f"got {damping!r}; allowed: a finite number >= 0")
-        self.tol = _positive("tol", tol)
+        self.tol = check_positive("tol", tol)
         mc = float(min_clearance)
         if not (0.0 <= mc < 1.0):
             raise ConfigError("min_clearance", f"got {min_clearance!r}; allowed: 0 <= x < 1")
@@ -715,8 +705,8 @@ def pack_near(
     from ..core.geometry import Polygon as GPolygon
 
     x = np.array(x, dtype=np.float64)
-    dx = _positive("dx", dx)
-    width = _positive("width", width)
+    dx = check_positive("dx", dx)
+    width = check_positive("width", width)
     bodies = list(bodies)
     if not bodies:
         raise ConfigError("bodies", "no bodies to pack around")

@@ -52,7 +52,7 @@ import math
 import numpy as np
 
 from ..core.exact_sum import fsum
-from ..errors import ConfigError
+from ..errors import ConfigError, check_positive
 from .panels import BodySet, Panels
 
 __all__ = [
@@ -88,16 +88,6 @@ def _per_panel(name, v, n) -> np.ndarray:
     return a
 
 
-def _positive(name, v) -> float:
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0") from None
-    if not (math.isfinite(x) and x > 0.0):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0")
-    return x
-
-
 def wall_pressure(panels: Panels, gamma, dt, rho: float = 1.0, accel_t=None) -> np.ndarray:
     r"""Wall pressure at the panel midpoints by integrating (3-21) with (3-22).
 
@@ -128,8 +118,8 @@ def wall_pressure(panels: Panels, gamma, dt, rho: float = 1.0, accel_t=None) -> 
     panels = _panels(panels)
     n = panels.n
     g = _per_panel("gamma", gamma, n)
-    dt = _positive("dt", dt)
-    rho = _positive("rho", rho)
+    dt = check_positive("dt", dt)
+    rho = check_positive("rho", rho)
     a = np.zeros(n) if accel_t is None else _per_panel("accel_t", accel_t, n)
     L = panels.length
     dpds = -rho * a - rho * g / dt
@@ -241,7 +231,12 @@ def coefficients(force, rho: float, speed: float, length: float) -> np.ndarray:
     The drag is the component along :math:`+x` (the free-stream direction of
     the cases), the lift along :math:`+y`.
     """
-    q = 0.5 * _positive("rho", rho) * _positive("speed", speed) ** 2 * _positive("length", length)
+    q = (
+        0.5
+        * check_positive("rho", rho)
+        * check_positive("speed", speed) ** 2
+        * check_positive("length", length)
+    )
     return np.asarray(force, dtype=np.float64) / q
 
 
@@ -263,7 +258,7 @@ def pressure_coefficient(panels: Panels, p, rho: float, speed: float, u_inf=(1.0
     """
     panels = _panels(panels)
     p = _per_panel("p", p, panels.n)
-    q = 0.5 * _positive("rho", rho) * _positive("speed", speed) ** 2
+    q = 0.5 * check_positive("rho", rho) * check_positive("speed", speed) ** 2
     u = np.asarray(u_inf, dtype=np.float64)
     r = panels.midpoint - panels.center
     front = -u / np.hypot(*u)

@@ -159,7 +159,7 @@ import numpy as np
 import scipy.linalg
 
 from ..core.exact_sum import fsum
-from ..errors import ConfigError
+from ..errors import ConfigError, check_int, check_positive
 
 __all__ = ["BodySet", "Panels", "WallSolution"]
 
@@ -524,28 +524,6 @@ def _points_array(name, points) -> np.ndarray:
     return np.ascontiguousarray(p)
 
 
-def _positive(name, v) -> float:
-    """``v`` as a finite float > 0."""
-    try:
-        x = float(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0") from None
-    if not (np.isfinite(x) and x > 0.0):
-        raise ConfigError(name, f"got {v!r}; allowed: a finite number > 0")
-    return x
-
-
-def _count(name, v, low: int = 3, high: int = 10**6) -> int:
-    """``v`` as an integer in [low, high]."""
-    try:
-        k = int(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"got {v!r}; allowed: an integer in [{low}, {high}]") from None
-    if k != v or not low <= k <= high:
-        raise ConfigError(name, f"got {v!r}; allowed: an integer in [{low}, {high}]")
-    return k
-
-
 def _vector(name, v, n=None):
     try:
         a = np.asarray(v, dtype=np.float64)
@@ -571,7 +549,7 @@ def resample_polygon(points, n: int) -> np.ndarray:
     which suits densely sampled smooth contours.
     """
     p = _points_array("points", points)
-    n = _count("n", n)
+    n = check_int("n", n, 3, 10**6)
     q = np.roll(p, -1, axis=0)
     seg = np.hypot(*(q - p).T)
     if np.any(seg <= 0.0):
@@ -713,8 +691,8 @@ class Panels:
 
         Vertices at :math:`\theta_k = 2\pi k/n + \text{phase}`.
         """
-        radius = _positive("radius", radius)
-        n = _count("n", n)
+        radius = check_positive("radius", radius)
+        n = check_int("n", n, 3, 10**6)
         c = _vector("center", center)
         th = 2.0 * np.pi * np.arange(n) / n + float(phase)
         return cls(c + radius * np.column_stack([np.cos(th), np.sin(th)]), center=c)
@@ -727,9 +705,9 @@ class Panels:
         the ends of the major axis, where the curvature is largest), then
         rotated by ``angle`` about ``center``.
         """
-        a = _positive("a", a)
-        b = _positive("b", b)
-        n = _count("n", n)
+        a = check_positive("a", a)
+        b = check_positive("b", b)
+        n = check_int("n", n, 3, 10**6)
         c = _vector("center", center)
         th = 2.0 * np.pi * np.arange(n) / n
         ca, sa = math.cos(angle), math.sin(angle)
@@ -764,7 +742,7 @@ class Panels:
         The contour is resampled to exactly ``n`` panels when needed. The
         body's ``center`` attribute, if any, is the centre of rotation.
         """
-        n = _count("n", n)
+        n = check_int("n", n, 3, 10**6)
         if isinstance(body, Panels):
             return cls.polygon(body.start, n, center=body.center)
         if isinstance(body, np.ndarray | list | tuple):
@@ -852,7 +830,7 @@ class Panels:
         w : ndarray, shape (N, q)
             Weights, summing to :math:`\Delta s_k` on each panel.
         """
-        q = _count("q", q, 1, 64)
+        q = check_int("q", q, 1, 64)
         z, wz = np.polynomial.legendre.leggauss(q)
         sig = 0.5 * (z + 1.0)
         x = (

@@ -139,7 +139,7 @@ from ..core.exact_sum import fsum
 from ..core.model import Model
 from ..core.parallel import map_range, map_rows
 from ..core.vortex_cores import GAUSSIAN2, GAUSSIAN4, core_factor, cores
-from ..errors import ConfigError
+from ..errors import ConfigError, check_int
 from ..errors import check_real as _real
 from . import loads
 from .diffusion import LambOseenGrid, diffusion_schemes
@@ -404,14 +404,14 @@ class VortexMethod(Model):
             self.bodies = self.panels.bodies if self.multi else [self.panels]
         cores.get(p["core"], "core")
         self.core = p["core"]
-        self.k = _int("diffusion_every", p["diffusion_every"], 1, 1000)
+        self.k = check_int("diffusion_every", p["diffusion_every"], 1, 1000)
         self.fmm_tol = _real("fmm_tol", p["fmm_tol"], 1e-14, 1e-2, closed=True)
         if p["biot_savart"] not in ("auto", "fmm", "direct"):
             raise ConfigError(
                 "biot_savart", f"got {p['biot_savart']!r}; allowed: auto, fmm, direct"
             )
         self.method = p["biot_savart"]
-        self.q = _int("wall_quadrature", p["wall_quadrature"], 1, 16)
+        self.q = check_int("wall_quadrature", p["wall_quadrature"], 1, 16)
         if p["perturbation"] not in PERTURBATIONS:
             raise ConfigError(
                 "perturbation",
@@ -459,7 +459,7 @@ class VortexMethod(Model):
         self._opts = opts
         self.max_particles = p["max_particles"]
         if self.max_particles is not None:
-            self.max_particles = _int("max_particles", self.max_particles, 1, 10**9)
+            self.max_particles = check_int("max_particles", self.max_particles, 1, 10**9)
         self.wake_cut = p["wake_cut"]
         if self.wake_cut is not None:
             self.wake_cut = _real("wake_cut", self.wake_cut)
@@ -1397,16 +1397,6 @@ _BODY_COLUMNS = ("cd", "cl", "cd_pressure", "cd_friction", "cl_pressure", "cl_fr
 # ---- input checks ---------------------------------------------------------------------
 def _finite(name, v) -> float:
     return _real(name, v, -math.inf, math.inf)
-
-
-def _int(name, v, low, high) -> int:
-    try:
-        k = int(v)
-    except (TypeError, ValueError):
-        raise ConfigError(name, f"got {v!r}; allowed: an integer in [{low}, {high}]") from None
-    if k != v or not low <= k <= high:
-        raise ConfigError(name, f"got {v!r}; allowed: an integer in [{low}, {high}]")
-    return k
 
 
 def _vec2(name, v) -> np.ndarray:
