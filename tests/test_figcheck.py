@@ -103,3 +103,15 @@ def test_a_zero_by_symmetry_line_on_a_fixed_scale_passes():
     assert figcheck.problems(fig) == []
     assert not fixed_scale_if_roundoff(ax, [0.0, 0.3])
     plt.close(fig)
+
+
+def test_a_label_on_another_panel_is_caught():
+    fig, (a, b) = plt.subplots(1, 2, figsize=(6, 3))
+    for ax in (a, b):
+        ax.plot([0, 1, 2], [0, 1, 0])
+        ax.set_xlabel("x [D]")
+    a.set_ylabel("y [D]")
+    b.set_ylabel("a long label [D]", labelpad=60)
+    found = figcheck.problems(fig)
+    assert any("lies on another panel" in p for p in found), found
+    plt.close(fig)

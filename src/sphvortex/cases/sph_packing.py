@@ -279,7 +279,7 @@ class SPHPacking(Case):
         dx = _spacing(cfg)
         h = _hdx(cfg) * dx
 
-        fig, axes = plt.subplots(1, 2, figsize=(11, 5))
+        fig, axes = plt.subplots(1, 2, figsize=(11, 5), sharey=True)
         lim = 0.5 + 2.5 * k.radius(h)
         for ax, idx, title in ((axes[0], 0, "lattice fill"), (axes[1], -1, "packed")):
             _, g = run.read(snaps[idx])
@@ -293,8 +293,8 @@ class SPHPacking(Case):
             ax.set_xlim(-lim, lim)
             ax.set_ylim(-lim, lim)
             ax.set_xlabel("x [D]")
-            ax.set_ylabel("y [D]")
             ax.set_title(f"{title}: $V_i/Δx^2$ (rings black)")
+        axes[0].set_ylabel("y [D]")
         fig.colorbar(sc, ax=axes, shrink=0.8, label="$V_i / Δx^2$")
         path = run.plots / "packing.png"
         save_figure(fig, path)

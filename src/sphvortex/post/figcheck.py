@@ -165,6 +165,17 @@ def _overlaps(fig, name: str) -> list[str]:
     for (t1, b1), (t2, b2) in itertools.combinations(titles + _suptitle(fig, renderer), 2):
         if b1.overlaps(b2):
             out.append(f"{name}: titles {t1.get_text()!r} and {t2.get_text()!r} overlap")
+    # an axis label must not sit on another panel (its frame)
+    frames = [(a, a.get_window_extent(renderer)) for a in fig.axes if a.get_visible() and a.axison]
+    for a in fig.axes:
+        for lab in (a.xaxis.label, a.yaxis.label):
+            if not (lab.get_visible() and lab.get_text().strip()):
+                continue
+            bb = lab.get_window_extent(renderer)
+            for other, fr in frames:
+                if other is not a and bb.overlaps(fr) and other not in _colorbar_axes(fig):
+                    out.append(f"{name}: label {lab.get_text()!r} lies on another panel")
+                    break
     return out
 
 
