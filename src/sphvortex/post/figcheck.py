@@ -139,7 +139,8 @@ def _roundoff_lines(ax, where: str) -> list[str]:
 
 
 def _overlaps(fig, name: str) -> list[str]:
-    fig.canvas.draw()
+    # layout only: the text extents need no rasterized image (savefig draws it)
+    fig.draw_without_rendering()
     renderer = fig.canvas.get_renderer()
     fb = fig.bbox
     boxes = []
