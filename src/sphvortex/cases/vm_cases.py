@@ -1163,8 +1163,11 @@ class Cylinder(CylinderFlow):
         cd = np.asarray(d["cd"], dtype=float)[sel]
         fifth = max(len(cd) // 5, 1)
         drift = float(np.mean(cd[-fifth:]) - np.mean(cd[:fifth])) if len(cd) else math.nan
-        mean = {k: float(np.mean(np.asarray(d[k], dtype=float)[sel])) for k in d if
-                k in ("cd", "cd_pressure", "cd_friction")}  # fmt: skip
+        mean = {
+            k: float(np.mean(np.asarray(d[k], dtype=float)[sel]))
+            for k in ("cd", "cd_pressure", "cd_friction")
+            if k in d
+        }
         if why is None and not abs(drift) <= self.steady_drift * abs(mean["cd"]):
             why = (
                 f"not steady: Cd moves by {drift:+.4f} over the last {self.steady_window:g} D/U "
