@@ -527,17 +527,10 @@ class GhostLayer:
 
     def positions(self, t) -> np.ndarray:
         """Ghost positions at ``t`` (and the wall velocities there)."""
-        if self.moving and t != self.t:
+        # a fixed wall's positions come out as they were, but its surface velocity may
+        # change with time (a spin pulse)
+        if (self.moving or self.sliding) and t != self.t:
             self._set_positions(t)
-        elif self.sliding and t != self.t:
-            # fixed ghosts, but a surface velocity that may change with time
-            ub = self.ub.copy()
-            for b, w in enumerate(self.walls):
-                sel = self.wall == b
-                if w.motion is None and w._surface is not None and sel.any():
-                    ub[sel] = self._sliding_velocity(w, self.xw[sel], self.normal[sel], t)
-            self.ub = ub
-            self.t = t
         return self.x
 
     # ---- interpolation -------------------------------------------------
