@@ -7,6 +7,7 @@ machinery tests assert numbers, and ``blowup_step`` injects a NaN on purpose.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 import pytest
 
@@ -78,6 +79,27 @@ if "test-oscillators" not in cases:
 @pytest.fixture
 def tmp_run(tmp_path):
     return tmp_path / "run"
+
+
+@pytest.fixture
+def on_threads():
+    """``on_threads(n, fn)``: ``fn()`` run on ``n`` numba threads, the count restored after.
+
+    A test asking for more threads than numba has is skipped: the thread-count
+    independence tests need at least two.
+    """
+    before = numba.get_num_threads()
+
+    def run(n, fn):
+        if n > numba.config.NUMBA_NUM_THREADS:
+            pytest.skip(f"needs {n} numba threads, numba has {numba.config.NUMBA_NUM_THREADS}")
+        numba.set_num_threads(n)
+        try:
+            return fn()
+        finally:
+            numba.set_num_threads(before)
+
+    return run
 
 
 @pytest.fixture(autouse=True)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 from scipy import integrate
@@ -363,23 +362,19 @@ def test_registry_and_bad_input():
     assert e.value.parameter == "seed"
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
-def test_results_do_not_depend_on_thread_count():
+def test_results_do_not_depend_on_thread_count(on_threads):
     P = Panels.circle(0.5, 300)
     lo = LambOseenGrid(NU, DT)
     x, g = _circle_cloud(lo, P, n=2000, seed=9)
     x = np.vstack([x, np.random.default_rng(1).normal(size=(2000, 2)) * 0.2 + [1.0, 0.0]])
     g = np.concatenate([g, np.ones(2000)])
     sheet = np.cos(np.arange(P.n))
-    before = numba.get_num_threads()
-    out = []
-    try:
-        for nt in (1, 2):
-            numba.set_num_threads(nt)
-            a = LambOseenGrid(NU, DT).diffuse(x, g, panels=P, sheet=sheet)
-            b = RandomWalk(NU, DT, seed=5).diffuse(x, g, panels=P, sheet=sheet, step=2)
-            out.append((a.x, a.gamma, b.x, b.gamma))
-    finally:
-        numba.set_num_threads(before)
+
+    def run():
+        a = LambOseenGrid(NU, DT).diffuse(x, g, panels=P, sheet=sheet)
+        b = RandomWalk(NU, DT, seed=5).diffuse(x, g, panels=P, sheet=sheet, step=2)
+        return a.x, a.gamma, b.x, b.gamma
+
+    out = [on_threads(nt, run) for nt in (1, 2)]
     for u, v in zip(*out, strict=True):
         np.testing.assert_array_equal(u, v)

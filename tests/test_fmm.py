@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numba as nb
 import numpy as np
 import pytest
@@ -186,24 +185,20 @@ def test_reuse_equals_one_shot():
     assert np.array_equal(f(), biot_savart(xs, g, sig, tol=1e-8, method="fmm"))
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
-def test_thread_count_independence():
+def test_thread_count_independence(on_threads):
     """1 and 2 threads give identical bits (sources as targets, and separate targets)."""
     xs, g, sig = clustered(20_000, seed=11)
     xt = np.random.default_rng(12).uniform(-1.0, 5.0, (5000, 2))
-    n0 = numba.get_num_threads()
-    out = {}
-    try:
-        for n in (1, 2):
-            numba.set_num_threads(n)
-            out[n] = (
-                biot_savart(xs, g, sig, tol=1e-6, method="fmm"),
-                biot_savart(xs, g, sig, targets=xt, tol=1e-6, method="fmm"),
-                biot_savart_direct(xs, g, sig, targets=xt[:500]),
-            )
-    finally:
-        numba.set_num_threads(n0)
-    for a, b in zip(out[1], out[2], strict=True):
+
+    def run():
+        return (
+            biot_savart(xs, g, sig, tol=1e-6, method="fmm"),
+            biot_savart(xs, g, sig, targets=xt, tol=1e-6, method="fmm"),
+            biot_savart_direct(xs, g, sig, targets=xt[:500]),
+        )
+
+    one, two = (on_threads(n, run) for n in (1, 2))
+    for a, b in zip(one, two, strict=True):
         assert np.array_equal(a, b)
 
 

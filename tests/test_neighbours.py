@@ -144,15 +144,12 @@ def test_parallel_path_matches_brute_force_on_small_problems(parallel_always, pr
     assert_matches_brute(nl, xt, xt, radius, box, periodic, skip_self=True)
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba has a single thread")
-def test_small_search_restores_the_thread_count():
-    before = numba.get_num_threads()
-    try:
-        numba.set_num_threads(2)
+def test_small_search_restores_the_thread_count(on_threads):
+    def run():
         NeighbourList(np.random.default_rng(0).random((10, 2)), 0.3)  # runs on one thread
-        assert numba.get_num_threads() == 2
-    finally:
-        numba.set_num_threads(before)
+        return numba.get_num_threads()
+
+    assert on_threads(2, run) == 2
 
 
 # ---- storage -----------------------------------------------------------------
@@ -419,27 +416,23 @@ def test_sparse_matrix_agrees_with_ckdtree(dim):
     np.testing.assert_allclose(ours.data, ref.data, rtol=0, atol=1e-15)
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="numba has a single thread")
 @pytest.mark.parametrize("dim", [1, 2, 3])
 @pytest.mark.parametrize("distinct", [False, True], ids=["same", "sources"])
-def test_result_is_independent_of_thread_count(dim, distinct):
+def test_result_is_independent_of_thread_count(dim, distinct, on_threads):
     n_side = {1: 5000, 2: 70, 3: 17}[dim]
     x = jittered_lattice(n_side, dim=dim, jitter=0.9, seed=11)
     xs = jittered_lattice(n_side, dim=dim, jitter=0.9, seed=17) if distinct else None
     box = (np.zeros(dim), np.ones(dim))
     periodic = [True, False, True][:dim]
     radius = 4.0 / n_side
-    before = numba.get_num_threads()
-    results = []
-    try:
-        for threads in (1, 2):
-            numba.set_num_threads(threads)
-            # capacity=8 < ~50 neighbours: the overflow pass runs on both.
-            nl = NeighbourList(x, radius, box, periodic, sources=xs, capacity=8)
-            assert nl.n_overflows == 1
-            results.append([a.copy() for a in (nl.offsets, nl.indices, nl.xij, nl.rij)])
-    finally:
-        numba.set_num_threads(before)
+
+    def run():
+        # capacity=8 < ~50 neighbours: the overflow pass runs on both.
+        nl = NeighbourList(x, radius, box, periodic, sources=xs, capacity=8)
+        assert nl.n_overflows == 1
+        return [a.copy() for a in (nl.offsets, nl.indices, nl.xij, nl.rij)]
+
+    results = [on_threads(n, run) for n in (1, 2)]
     for a, b in zip(*results, strict=True):
         assert np.array_equal(a, b)  # same order, bitwise
 

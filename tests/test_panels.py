@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -300,18 +299,14 @@ def test_bad_input_names_the_parameter():
     assert e.value.parameter == "body"
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
-def test_results_do_not_depend_on_thread_count():
+def test_results_do_not_depend_on_thread_count(on_threads):
     P = Panels.ellipse(1.0, 0.4, 90)
     x = np.random.default_rng(0).normal(size=(300, 2)) * 2.0
     g = np.sin(np.arange(90.0))
-    before = numba.get_num_threads()
-    out = []
-    try:
-        for nt in (1, 2):
-            numba.set_num_threads(nt)
-            out.append((P.influence_matrix(), P.sheet_velocity(g, x), P.rotation_velocity(1.0, x)))
-    finally:
-        numba.set_num_threads(before)
+
+    def run():
+        return P.influence_matrix(), P.sheet_velocity(g, x), P.rotation_velocity(1.0, x)
+
+    out = [on_threads(nt, run) for nt in (1, 2)]
     for a, b in zip(*out, strict=True):
         np.testing.assert_array_equal(a, b)

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -201,20 +200,9 @@ def test_linear_impulse_not_conserved_in_disk():
 
 
 # ---- threads, set-up, errors ---------------------------------------------------------
-def _with_threads(nt, fn):
-    old = numba.get_num_threads()
-    try:
-        numba.set_num_threads(nt)
-        return fn()
-    finally:
-        numba.set_num_threads(old)
-
-
 @pytest.mark.parametrize("what", ["steps", "energy_and_dt"])
 @pytest.mark.parametrize("domain", ["plane", "disk"])
-def test_results_do_not_depend_on_thread_count(domain, what):
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 numba threads")
+def test_results_do_not_depend_on_thread_count(domain, what, on_threads):
     # 600^2 pairs: above SERIAL_PAIRS, so the prange kernels run
     x, g = _cloud(600, radius=0.8)
     assert len(x) ** 2 > pv.SERIAL_PAIRS
@@ -228,7 +216,7 @@ def test_results_do_not_depend_on_thread_count(domain, what):
             return m.state["x"]
         return np.array([m.hamiltonian(), m.stable_dt(0.0)])
 
-    assert np.array_equal(_with_threads(1, run), _with_threads(2, run))
+    assert np.array_equal(on_threads(1, run), on_threads(2, run))
 
 
 @pytest.mark.parametrize("name", CORES)

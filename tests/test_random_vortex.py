@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -122,21 +121,16 @@ def test_particle_order_changes_only_rounding():
     assert np.max(np.abs(runs[0] - runs[1])) < 1e-12
 
 
-def test_thread_count_independence():
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 numba threads")
+def test_thread_count_independence(on_threads):
     n = 600  # above SERIAL_PAIRS: the prange kernels run
     x = np.random.default_rng(4).normal(0.0, 0.3, (n, 2))
-    old = numba.get_num_threads()
-    out = []
-    try:
-        for nt in (1, 2):
-            numba.set_num_threads(nt)
-            m = RandomVortex(nu=0.02, eps=0.05, seed=2)
-            m.set_particles(x, 1.0 / n)
-            out.append(_run(m, 0.05, 2).state["x"])
-    finally:
-        numba.set_num_threads(old)
+
+    def run():
+        m = RandomVortex(nu=0.02, eps=0.05, seed=2)
+        m.set_particles(x, 1.0 / n)
+        return _run(m, 0.05, 2).state["x"]
+
+    out = [on_threads(nt, run) for nt in (1, 2)]
     assert np.array_equal(out[0], out[1])
 
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -89,18 +88,10 @@ def test_rows_depend_on_the_particle_id_only(draw):
     assert np.array_equal(draw(7, 3, ids, ncols=7)[:, :3], full)
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 numba threads")
 @pytest.mark.parametrize("draw", [sv.rng.normal, sv.rng.uniform], ids=["normal", "uniform"])
-def test_draws_do_not_depend_on_thread_count(draw):
+def test_draws_do_not_depend_on_thread_count(draw, on_threads):
     ids = np.arange(200_000)
-    before = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        one = draw(11, 5, ids, ncols=2)
-        numba.set_num_threads(2)
-        two = draw(11, 5, ids, ncols=2)
-    finally:
-        numba.set_num_threads(before)
+    one, two = (on_threads(n, lambda: draw(11, 5, ids, ncols=2)) for n in (1, 2))
     assert np.array_equal(one, two)
 
 

@@ -153,22 +153,17 @@ def test_groups_evolve_independently_bit_for_bit():
 
 
 @pytest.mark.parametrize(("alpha", "form"), [(0.0, "2-26"), (1.0, "3-5")])
-def test_thread_count_does_not_change_the_result(alpha, form):
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 numba threads")
+def test_thread_count_does_not_change_the_result(alpha, form, on_threads):
     x, v, m = dam_break_particles(700, sampling="random", rng=sv.rng.sample_seed(2, 0))
-    out = []
-    before = numba.get_num_threads()
-    try:
-        for threads, parallel in ((1, True), (2, True), (2, False)):
-            numba.set_num_threads(threads)
-            model = SPHEuler(x, v, m, eps=0.05, alpha=alpha, form=form, wall=-1.0)
-            model.parallel = parallel
-            for k in range(5):
-                model.step(0.01 * k, 0.01, k)
-            out.append(model.state["x"].copy())
-    finally:
-        numba.set_num_threads(before)
+
+    def run(parallel):
+        model = SPHEuler(x, v, m, eps=0.05, alpha=alpha, form=form, wall=-1.0)
+        model.parallel = parallel
+        for k in range(5):
+            model.step(0.01 * k, 0.01, k)
+        return model.state["x"].copy()
+
+    out = [on_threads(n, lambda p=p: run(p)) for n, p in ((1, True), (2, True), (2, False))]
     assert np.array_equal(out[0], out[1]) and np.array_equal(out[0], out[2])
 
 

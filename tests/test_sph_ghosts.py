@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -219,20 +218,14 @@ def test_every_scheme_keeps_still_water_still(scheme):
         assert np.max(err) < 0.03 * G
 
 
-def test_wall_results_do_not_depend_on_thread_count():
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 threads")
-    before = numba.get_num_threads()
-    out = []
-    try:
-        for threads in (1, 2):
-            numba.set_num_threads(threads)
-            model = _channel(top=(1.0, 0.0), gravity=[0.1, 0.0])
-            for k in range(3):
-                model.step(k * 2e-3, 2e-3, k)
-            out.append((model.state, model.diagnostics(6e-3)))
-    finally:
-        numba.set_num_threads(before)
+def test_wall_results_do_not_depend_on_thread_count(on_threads):
+    def run():
+        model = _channel(top=(1.0, 0.0), gravity=[0.1, 0.0])
+        for k in range(3):
+            model.step(k * 2e-3, 2e-3, k)
+        return model.state, model.diagnostics(6e-3)
+
+    out = [on_threads(n, run) for n in (1, 2)]
     for key in ("x", "u", "rho"):
         np.testing.assert_array_equal(out[0][0][key], out[1][0][key], err_msg=key)
     assert out[0][1]["top_fx"] == out[1][1]["top_fx"]

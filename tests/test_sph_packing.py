@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 
-import numba
 import numpy as np
 import pytest
 
@@ -81,18 +80,9 @@ def test_polygon_body_packs_outside_it():
     assert rep.packed.std < rep.lattice.std / 5.0
 
 
-def test_result_does_not_depend_on_the_thread_count():
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 threads")
+def test_result_does_not_depend_on_the_thread_count(on_threads):
     lat = fill(BOX, 0.1, [CYL])
-    before = numba.get_num_threads()
-    try:
-        numba.set_num_threads(1)
-        x1, r1 = pack(lat, BOX, [CYL], max_iter=40)
-        numba.set_num_threads(2)
-        x2, r2 = pack(lat, BOX, [CYL], max_iter=40)
-    finally:
-        numba.set_num_threads(before)
+    (x1, r1), (x2, r2) = (on_threads(n, lambda: pack(lat, BOX, [CYL], max_iter=40)) for n in (1, 2))
     np.testing.assert_array_equal(x1, x2)
     assert r1.residual == r2.residual and r1.iterations == r2.iterations
 

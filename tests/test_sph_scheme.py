@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 import pytest
 
@@ -160,17 +159,12 @@ def test_renormalization_falls_back_where_ill_conditioned():
     assert np.all(np.isfinite(grad)) and err.max() > 0.05 * np.hypot(*exact)
 
 
-def test_results_do_not_depend_on_thread_count_or_skin():
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 threads")
-    before = numba.get_num_threads()
-    out = []
-    try:
-        for threads, skin in ((1, 0.25), (2, 0.25), (2, 0.0), (2, 0.4)):
-            numba.set_num_threads(threads)
-            out.append(_run(_model("delta-plus", skin=skin), 3, dt=3e-3).state)
-    finally:
-        numba.set_num_threads(before)
+def test_results_do_not_depend_on_thread_count_or_skin(on_threads):
+    runs = ((1, 0.25), (2, 0.25), (2, 0.0), (2, 0.4))
+    out = [
+        on_threads(n, lambda s=skin: _run(_model("delta-plus", skin=s), 3, dt=3e-3).state)
+        for n, skin in runs
+    ]
     for other in out[1:]:
         for key in ("x", "u", "rho"):
             np.testing.assert_array_equal(out[0][key], other[key], err_msg=key)

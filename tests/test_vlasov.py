@@ -145,21 +145,15 @@ def test_groups_evolve_independently_bit_for_bit():
     assert d["energy_1"] == pytest.approx(float(b.energy()[0]), rel=1e-14)
 
 
-def test_thread_count_does_not_change_the_result():
-    if numba.config.NUMBA_NUM_THREADS < 2:
-        pytest.skip("needs 2 numba threads")
-    out = []
-    before = numba.get_num_threads()
-    try:
-        for threads, parallel in ((1, True), (2, True), (2, False)):
-            numba.set_num_threads(threads)
-            m = cloud(n=600, dim=3)
-            m.parallel = parallel
-            for k in range(4):
-                m.step(k * 0.02, 0.02, k)
-            out.append(m.state["x"].copy())
-    finally:
-        numba.set_num_threads(before)
+def test_thread_count_does_not_change_the_result(on_threads):
+    def run(parallel):
+        m = cloud(n=600, dim=3)
+        m.parallel = parallel
+        for k in range(4):
+            m.step(k * 0.02, 0.02, k)
+        return m.state["x"].copy()
+
+    out = [on_threads(n, lambda p=p: run(p)) for n, p in ((1, True), (2, True), (2, False))]
     assert np.array_equal(out[0], out[1]) and np.array_equal(out[0], out[2])
 
 

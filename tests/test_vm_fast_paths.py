@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 import pytest
 
@@ -46,19 +45,15 @@ def test_patch_treecode_within_tolerance():
         assert err <= tol * 0.7 * P.perimeter / np.pi
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs 2 threads")
-def test_treecode_does_not_depend_on_thread_count():
+def test_treecode_does_not_depend_on_thread_count(on_threads):
     P = Panels.ellipse(1.0, 0.4, 90)
     x = np.random.default_rng(0).normal(size=(3000, 2)) * 2.0
     g = np.sin(np.arange(90.0))
-    before = numba.get_num_threads()
-    out = []
-    try:
-        for nt in (1, 2):
-            numba.set_num_threads(nt)
-            out.append((P.sheet_velocity(g, x, 1e-6), P.rotation_velocity(1.0, x, 1e-6)))
-    finally:
-        numba.set_num_threads(before)
+
+    def run():
+        return P.sheet_velocity(g, x, 1e-6), P.rotation_velocity(1.0, x, 1e-6)
+
+    out = [on_threads(n, run) for n in (1, 2)]
     for a, b in zip(*out, strict=True):
         np.testing.assert_array_equal(a, b)
 
