@@ -102,6 +102,10 @@ def test_a_zero_by_symmetry_line_on_a_fixed_scale_passes():
     fig.tight_layout()
     assert figcheck.problems(fig) == []
     assert not fixed_scale_if_roundoff(ax, [0.0, 0.3])
+    # a conserved quantity: its mean, ±1e-3 of it
+    assert fixed_scale_if_roundoff(ax, [2.0, 2.0 + 1e-12, 2.0])
+    assert ax.get_ylim() == pytest.approx((1.998, 2.002))
+    assert not fixed_scale_if_roundoff(ax, [2.0, 2.0 + 1e-6])
     plt.close(fig)
 
 

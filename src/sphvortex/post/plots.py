@@ -101,22 +101,7 @@ def _diagnostics_page(run, d, cols, tlabel, title, filename) -> Path:
         ax.set_xlabel(tlabel, fontsize=8)
         ax.set_ylabel(c, fontsize=8)
         ax.tick_params(labelsize=7)
-        fin = y[np.isfinite(y)]
-        if fin.size and np.ptp(fin) <= 1e-9 * max(1.0, float(np.max(np.abs(fin)))):
-            # constant to round-off: a fixed scale about the mean, and say so
-            mid = float(np.mean(fin))
-            half = max(1e-3 * abs(mid), 1e-6)
-            ax.set_ylim(mid - half, mid + half)
-            ax.text(
-                0.5,
-                0.5,
-                "constant to round-off",
-                transform=ax.transAxes,
-                ha="center",
-                va="center",
-                fontsize=7,
-                color="0.4",
-            )
+        fixed_scale_if_roundoff(ax, y, half_range=None)
     for ax in axes.flat[len(cols) :]:
         ax.axis("off")
     fig.suptitle(f"{run.case_name}: {title} (case units)", fontsize=10)
@@ -149,23 +134,32 @@ def field_colorbar(fig, ax, mappable, label: str, xlabel: str = "x/D", ylabel: s
     return fig.colorbar(mappable, ax=ax, label=label, shrink=0.9, pad=0.02)
 
 
-def fixed_scale_if_roundoff(ax, values, half_range: float = 0.1, note: bool = True) -> bool:
-    """A fixed y range ``±half_range`` when ``values`` are zero to round-off.
+def fixed_scale_if_roundoff(ax, values, half_range: float | None = 0.1, note: bool = True) -> bool:
+    r"""A fixed y range when ``values`` are constant to round-off; returns whether it was fixed.
 
-    A quantity that vanishes by symmetry (the lift of a symmetric start)
-    would otherwise be autoscaled to its round-off, which reads as a signal.
-    Returns whether the scale was fixed.
+    A quantity that vanishes by symmetry (the lift of a symmetric start), or
+    one that is conserved (a mass), would otherwise be autoscaled to its
+    round-off, which reads as a signal. Zero to round-off (all
+    :math:`|v| \le 10^{-9}`) gets ``±half_range``; a non-zero constant
+    (spread :math:`\le 10^{-9}\max(1, |v|)`) gets its mean
+    :math:`\pm 10^{-3}` of it. ``half_range=None`` gives zero the range
+    :math:`\pm 1` (the diagnostics pages, whose columns have no common scale).
     """
     import numpy as np
 
     v = np.asarray(values, dtype=float)
     v = v[np.isfinite(v)]
-    if v.size and float(np.max(np.abs(v))) > 1e-9:
+    if not v.size:
         return False
-    ax.set_ylim(-half_range, half_range)
+    top = float(np.max(np.abs(v)))
+    if top <= 1e-9:
+        mid, half, text = 0.0, (1.0 if half_range is None else half_range), "zero to round-off"
+    elif float(np.ptp(v)) <= 1e-9 * max(1.0, top):
+        mid = float(np.mean(v))
+        half, text = max(1e-3 * abs(mid), 1e-6), "constant to round-off"
+    else:
+        return False
+    ax.set_ylim(mid - half, mid + half)
     if note:
-        ax.text(
-            0.02, 0.95, "zero to round-off (symmetric so far)", transform=ax.transAxes,
-            va="top", fontsize=7, color="0.4",
-        )  # fmt: skip
+        ax.text(0.02, 0.95, text, transform=ax.transAxes, va="top", fontsize=7, color="0.4")
     return True
