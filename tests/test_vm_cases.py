@@ -152,7 +152,7 @@ def test_cylinder_shedding_re140_as_the_readme_claims(tmp_path):
     assert records.check_record(entry, {"summary": summary}) == []
 
 
-def test_cylinder_wake_after_impulsive_start(tmp_path):
+def test_cylinder_wake_after_impulsive_start(tmp_path, monkeypatch):
     # before the symmetry-breaking pulse the flow is symmetric: both separation angles agree,
     # and after the impulsive start separation moves forward from the rear while the
     # recirculation region grows from nothing (Bouard & Coutanceau 1980)
@@ -167,6 +167,11 @@ def test_cylinder_wake_after_impulsive_start(tmp_path):
     assert np.max(np.abs(up - lo)) < 1e-6
     assert np.all(np.diff(up) < 0) and np.all((up > 110.0) & (up < 180.0))
     assert (run.path / "plots" / "wake.png").is_file()
+    # the plots and the summary of one post share one evaluation per set of snapshots
+    case, calls = Cylinder(), []
+    rows_of = case._wake_rows
+    monkeypatch.setattr(case, "_wake_rows", lambda r: calls.append(r) or rows_of(r))
+    assert case.wake(run) is case.wake(run) and len(calls) == 1
 
 
 def test_velocity_probes_of_a_lamb_oseen_vortex(tmp_path):

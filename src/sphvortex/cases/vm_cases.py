@@ -421,9 +421,21 @@ class CylinderFlow(Case):
     def wake(self, run) -> list[dict]:
         """Separation angles and recirculation length at every snapshot; writes ``wake.csv``.
 
+        Computed once per set of snapshots: the plots and the summary of one
+        ``post`` both ask for it (a velocity evaluation per snapshot).
+        """
+        key = (str(run.path), tuple(str(p) for p in run.snapshots()))
+        memo = getattr(self, "_wake_memo", None)
+        if memo is None or memo[0] != key:
+            self._wake_memo = (key, self._write_wake(run, self._wake_rows(run)))
+        return self._wake_memo[1]
+
+    def _wake_rows(self, run) -> list[dict]:
+        """Instantaneous separation angles and recirculation length at every snapshot.
+
         From the wall vorticity (separation, :func:`~sphvortex.vortex.fields.separation_angles`)
         and the velocity (3-14) on the wake axis
-        (:func:`~sphvortex.vortex.fields.recirculation_length`), instantaneous values.
+        (:func:`~sphvortex.vortex.fields.recirculation_length`).
         """
         from ..vortex import fields
 
@@ -451,7 +463,7 @@ class CylinderFlow(Case):
             )
             lr = fields.recirculation_length(self.axis, u[:, 0], 0.5 * self.D)
             rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
-        return self._write_wake(run, rows)
+        return rows
 
     @staticmethod
     def _write_wake(run, rows: list[dict]) -> list[dict]:
@@ -1010,15 +1022,15 @@ class Cylinder(CylinderFlow):
         k = max(int(cfg["streak_fraction"] * len(fluid["id"])), 1)
         return np.argsort(fluid["id"], kind="stable")[:k]
 
-    def wake(self, run) -> list[dict]:
-        r"""As :meth:`CylinderFlow.wake`; for SPH from the particles at the wall and on the axis.
+    def _wake_rows(self, run) -> list[dict]:
+        r"""As :meth:`CylinderFlow._wake_rows`; for SPH from the particles at the wall and axis.
 
         SPH: wall vorticity fitted to the velocity profile of the first three
         particle rows (:func:`~sphvortex.cases.sph_cylinder.wall_shear`), axis
         velocity = mean of the particles within :math:`\Delta x` of the axis.
         """
         if self.config_of(run)["method"] != "sph":
-            return super().wake(run)
+            return super()._wake_rows(run)
         from ..vortex import fields
         from .sph_cylinder import axis_profile, wall_shear
 
@@ -1038,7 +1050,7 @@ class Cylinder(CylinderFlow):
                 else math.nan
             )
             rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
-        return self._write_wake(run, rows)
+        return rows
 
     def plot(self, run):
         """vm: as :meth:`CylinderFlow.plot`; sph: ``wake.png`` (:meth:`plot_sph`) and forces."""
