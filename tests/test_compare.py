@@ -71,18 +71,17 @@ def test_compare_needs_runs_or_re(capsys):
 def test_study_reuses_completed_runs_and_continues_unfinished(tmp_path):
     import json
 
+    import tomli_w
+
     from sphvortex.post.compare import STUDIES, study_runs
 
     for method, done in (("vm", True), ("sph", False)):
         d = tmp_path / method
         d.mkdir()
         (d / "run.json").write_text(json.dumps({"completed": done}))
-        # the study's own configuration: flags as config.toml keys
-        opts, cfg = list(STUDIES["quick"][method]), [f'method = "{method}"', "re = 140.0"]
-        while opts:
-            name, value = opts.pop(0).lstrip("-").replace("-", "_"), opts.pop(0)
-            cfg.append(f"{name} = {value}")
-        (d / "config.toml").write_text('case = "cylinder"\n' + "\n".join(cfg) + "\n")
+        # the study's own configuration, as config.toml holds it
+        cfg = {"case": "cylinder", "method": method, "re": 140.0, **STUDIES["quick"][method]}
+        (d / "config.toml").write_text(tomli_w.dumps(cfg))
     runs = dict(study_runs(140.0, "quick", tmp_path))
     assert runs[tmp_path / "vm"] == []
     assert runs[tmp_path / "sph"][:3] == ["cylinder", "--restart", "latest"]
@@ -90,3 +89,14 @@ def test_study_reuses_completed_runs_and_continues_unfinished(tmp_path):
     argv = fresh[tmp_path / "new" / "sph"]
     assert argv[:5] == ["cylinder", "--method", "sph", "--re", "1000"]
     assert "--paper" in argv and set(STUDIES) == {"quick", "paper"}
+    # another Re, or another value of one of the study's options, is another run
+    other = tmp_path / "other"
+    for method in ("vm", "sph"):
+        (other / method).mkdir(parents=True)
+        (other / method / "run.json").write_text(json.dumps({"completed": True}))
+        cfg = {"case": "cylinder", "method": method, "re": 140.0, **STUDIES["quick"][method]}
+        cfg["tf"] = 2 * cfg["tf"] if method == "vm" else cfg["tf"]
+        cfg["re"] = 140.0 if method == "vm" else 100.0
+        (other / method / "config.toml").write_text(tomli_w.dumps(cfg))
+    moved = dict(study_runs(140.0, "quick", other))
+    assert set(moved) == {other / "vm-2", other / "sph-2"}

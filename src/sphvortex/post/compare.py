@@ -33,31 +33,34 @@ from .report import comparison_html, write_html
 
 __all__ = ["STUDIES", "compare", "study_runs"]
 
-#: the runs of ``sphvortex compare --re RE [--study NAME]``, per method (command-line
-#: options of ``sphvortex run cylinder``). ``quick``: a few minutes on 2 cores, the
-#: vortex method to periodic shedding at coarse resolution and SPH through the start-up;
-#: ``paper``: the paper's resolutions (SPH D/dx = 140 needs MPI and a cluster).
+#: the runs of ``sphvortex compare --re RE [--study NAME]``, per method: options of
+#: ``sphvortex run cylinder`` by parameter name (True: a bare flag). ``quick``: a few
+#: minutes on 2 cores, the vortex method to periodic shedding at coarse resolution and
+#: SPH through the start-up; ``paper``: the paper's resolutions (SPH D/dx = 140 needs
+#: MPI and a cluster).
 STUDIES = {
     "quick": {
-        "vm": (
-            "--resolution",
-            "64",
-            "--dt",
-            "0.1",
-            "--tf",
-            "50",
-            "--output-dt",
-            "10",
-            "--periods",
-            "4",
-        ),
-        "sph": ("--resolution", "10", "--tf", "10", "--output-dt", "5"),
+        "vm": {"resolution": 64, "dt": 0.1, "tf": 50.0, "output_dt": 10.0, "periods": 4},
+        "sph": {"resolution": 10, "tf": 10.0, "output_dt": 5.0},
     },
     "paper": {
-        "vm": ("--paper", "--dt", "0.02", "--tf", "100", "--output-dt", "10"),
-        "sph": ("--paper", "--tf", "100", "--output-dt", "10"),
+        "vm": {"paper": True, "dt": 0.02, "tf": 100.0, "output_dt": 10.0},
+        "sph": {"paper": True, "tf": 100.0, "output_dt": 10.0},
     },
 }
+
+
+def study_argv(method: str, re: float, opts: dict) -> list[str]:
+    """``sphvortex run`` arguments of one method of a study (before ``-d``)."""
+    argv = ["cylinder", "--method", method, "--re", f"{re:g}"]
+    for name, value in opts.items():
+        flag = "--" + name.replace("_", "-")
+        if value is True:
+            argv.append(flag)
+        else:
+            argv += [flag, f"{value:g}" if isinstance(value, float) else str(value)]
+    return argv
+
 
 _STYLE = {"vm": ("C0", "vortex method"), "sph": ("C3", "SPH")}
 
@@ -370,7 +373,7 @@ def study_runs(re: float, study: str, out_dir) -> list[tuple[Path, list[str]]]:
         base = Path(out_dir) / method
         d, k = base, 1
         while True:
-            argv = ["cylinder", "--method", method, "--re", f"{re:g}", *opts, "-d", str(d)]
+            argv = [*study_argv(method, re, opts), "-d", str(d)]
             saved = d / "config.toml"
             if not saved.is_file() and not (d / "run.json").is_file():
                 break
@@ -391,25 +394,15 @@ def study_runs(re: float, study: str, out_dir) -> list[tuple[Path, list[str]]]:
     return out
 
 
-def _mismatch(cfg: dict, method: str, re: float, opts) -> str | None:
+def _mismatch(cfg: dict, method: str, re: float, opts: dict) -> str | None:
     """Why the saved configuration ``cfg`` is not the study's run, or None."""
-    want = {"case": "cylinder", "method": method, "re": float(re)}
-    flags = list(opts)
-    i = 0
-    while i < len(flags):
-        name = flags[i].lstrip("-").replace("-", "_")
-        if i + 1 < len(flags) and not flags[i + 1].startswith("--"):
-            want[name] = flags[i + 1]
-            i += 2
-        else:
-            want[name] = True
-            i += 1
+    want = {"case": "cylinder", "method": method, "re": float(re), **opts}
     for name, value in want.items():
         have = cfg.get(name)
-        try:
-            same = float(have) == float(value) if not isinstance(value, bool) else have is value
-        except (TypeError, ValueError):
-            same = str(have) == str(value)
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            same = have == value
+        else:
+            same = isinstance(have, int | float) and float(have) == float(value)
         if not same:
             return f"{name} = {have!r}, the study's {value!r}"
     return None
