@@ -58,8 +58,7 @@ def run(
     compiling = announce_compiling(cfg["method"], comm.root)
     model = c.build(cfg)
     model.comm = comm
-    sim = Simulation(c, model, cfg, outdir, argv=["sv.run", case])
-    sim._compiling = compiling
+    sim = Simulation(c, model, cfg, outdir, argv=["sv.run", case], compiling_since=compiling)
     if comm.size == 1:
         sim.run(restart=prep.checkpoint, progress=progress, changed=prep.changed)
     else:

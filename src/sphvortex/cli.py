@@ -166,8 +166,9 @@ def cmd_run(argv: list[str]) -> int:
         outdir,
         extra={"file_only": True},
     )
-    sim = Simulation(case, model, cfg, outdir, argv=["sphvortex", "run", *argv])
-    sim._compiling = compiling
+    sim = Simulation(
+        case, model, cfg, outdir, argv=["sphvortex", "run", *argv], compiling_since=compiling
+    )
     sim.run(
         restart=prep.checkpoint,
         progress=tty and not control.get("quiet"),

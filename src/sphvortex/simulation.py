@@ -132,6 +132,11 @@ class Simulation:
         The run directory.
     argv : list of str, optional
         Recorded in ``run.json``.
+    compiling_since : float, optional
+        ``time.perf_counter()`` when numba started compiling, from
+        :func:`announce_compiling` called before the model was built (building
+        may compile); the first step then logs how long it took. By default
+        :meth:`run` asks :func:`announce_compiling` itself.
 
     Under ``mpiexec`` every rank runs this loop on its model (``model.comm``
     holds the ranks); the decisions that could differ between ranks (wall-clock
@@ -140,8 +145,9 @@ class Simulation:
     rank 0, so a distributed run's directory is that of a serial run.
     """
 
-    def __init__(self, case, model, cfg: dict, outdir: str | Path, argv=None):
+    def __init__(self, case, model, cfg: dict, outdir: str | Path, argv=None, compiling_since=None):
         self.case = case
+        self._compiling = compiling_since
         self.model = model
         self.comm = model.comm
         if self.comm.size > 1 and not model.distributed:
@@ -528,7 +534,7 @@ class Simulation:
                 file=sys.stderr,
                 bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} [{elapsed}<{remaining}]{postfix}",
             )
-        if not hasattr(self, "_compiling"):
+        if self._compiling is None:
             self._compiling = announce_compiling(self.model, self.comm.root)
         try:
             if restart is None:

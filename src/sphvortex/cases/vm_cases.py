@@ -43,6 +43,7 @@ from ..core.vortex_cores import cores
 from ..errors import ConfigError
 from ..io.atomic import save_figure
 from ..post.plots import field_colorbar, fixed_scale_if_roundoff
+from ..sph.lattice import KINDS as LATTICES
 from .base import MACH_MIN, Case, Figure, cases
 
 _CORES = tuple(cores)
@@ -838,7 +839,7 @@ class Cylinder(CylinderFlow):
         Param("shift_correction", False, "sph, delta-plus: carry u and rho along with the "
               "particle shift to first order (MLS gradients)", bool),
         Param("lattice", "square", "sph: the fluid's initial lattice and the inflow's "
-              "layers, square or hex", str, choices=("square", "hex")),
+              "layers", str, choices=LATTICES),
         Param("h_over_dx", None, "sph: smoothing length ε/Δx (default: the kernel's, 1.33 "
               "for the Gaussian)", float, 0.5, 4.0),
         Param("delta", None, "sph, delta and delta-plus: δ-SPH diffusion coefficient "

@@ -68,6 +68,7 @@ from ..core.neighbours import NeighbourList
 from ..errors import ConfigError, SimulationError
 from . import equations as eq
 from .body_layers import fitted_layer
+from .lattice import KINDS as LATTICES
 
 __all__ = ["COND_MAX", "MIN_CURVATURE_RADIUS", "GhostLayer", "Motion", "Wall"]
 
@@ -362,8 +363,8 @@ class GhostLayer:
             raise ConfigError(
                 "walls", f"walls are two-dimensional, the domain has dim {domain.dim}"
             )
-        if kind not in ("square", "hex"):
-            raise ConfigError("lattice", f"got {kind!r}; allowed: one of square, hex")
+        if kind not in LATTICES:
+            raise ConfigError("lattice", f"got {kind!r}; allowed: one of {', '.join(LATTICES)}")
         self.walls = walls
         cell = np.broadcast_to(np.asarray(dx, dtype=np.float64), (2,)).copy()
         if not np.all(cell > 0.0):
