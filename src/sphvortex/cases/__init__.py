@@ -2,6 +2,7 @@
 
 from . import vortex_patches  # noqa: F401
 from .base import Case, Figure, cases
+from .body import BodyFlow  # noqa: F401
 from .meanfield_cases import MeanFieldConvergence  # noqa: F401
 from .sph_bodies import MovingCylinder  # noqa: F401
 from .sph_cases import TaylorGreen  # noqa: F401

@@ -1,0 +1,918 @@
+r"""Flow past any two-dimensional body by the vortex method: the ``body`` case.
+
+The body comes from :func:`sphvortex.core.geometry.geometry_from_config`: a
+short string (``ellipse:A,B``, ``naca:0012``, ``plate:L,T``, ``circle:X,Y,R``,
+``rectangle:...``, ``polygon:...``), a contour file (``csv:PATH``, or a bare
+path), or several of them joined by ``;``. The stream :math:`U = 1` runs
+along :math:`+x`.
+
+Units and placement
+-------------------
+The reference length :math:`L` (``--ref-length``; by default the chord of a
+NACA section, the length of a plate, the diameter of a circle, :math:`2A` of
+``ellipse:A,B``, the cross-stream extent of any other polygon, all of the
+first body) sets :math:`Re = UL/\nu` and the coefficients. The bodies are
+scaled by :math:`1/L` about the origin, so that the run works in units of
+:math:`L` and :math:`U` as the ``cylinder`` case does in :math:`D` and
+:math:`U`: every other length (``--moment-point``, ``--probes``,
+``--wake-cut``, the snapshots) is in :math:`L`, every time in :math:`L/U`.
+
+``--angle`` :math:`\alpha` is an angle of attack in degrees, positive
+nose-up: the bodies turn rigidly **clockwise** by :math:`\alpha` about the
+pivot of the first body (its quarter chord for a NACA section, its centre
+for a circle, ellipse or plate, its area centroid for a polygon), so that
+the stream along :math:`+x` meets them at the incidence :math:`\alpha`;
+drag stays along :math:`+x` and lift along :math:`+y`.
+
+Loads
+-----
+:math:`C_d = F_x/(\tfrac12\rho U^2 L)`, :math:`C_l = F_y/(\tfrac12\rho U^2 L)`
+by the wall stress (3-20)-(3-22), pressure and friction parts, and by the
+impulse :math:`-\rho\,dI/dt` (:mod:`sphvortex.vortex.loads`; the forces on
+the body in the inertial frame, as in the ``cylinder`` case). The moment
+about the point :math:`x_m` (``--moment-point``, default the pivot) is that
+of the same wall stresses,
+
+.. math::
+    M = \oint (x - x_m)\times(-p\,n + \mu\,\omega\,t)\,dl
+        + (x_c - x_m)\times(-\rho A\,\dot U_r), \qquad
+    C_m = \frac{M}{\tfrac12\rho U^2 L^2},
+
+positive **counter-clockwise** (:math:`\hat z` out of the plane), which for
+a section facing a stream along :math:`+x` is nose-down positive: the
+opposite of the aerodynamic habit (nose-up positive). The panel sums use the
+midpoint rule, exact for the moment of a constant pressure (zero on a closed
+contour), so the free constant of (3-21) does not enter; the last term is
+the frame force of an accelerating start acting at the centroid
+:math:`x_c` of the body of area :math:`A`. With several bodies every load
+has per-body columns (``body0_cm`` ...) about the same point.
+
+Checks (summary.json)
+---------------------
+Kelvin's theorem (fluid + bound + dropped circulation stays 0, and per body
+with several; checked to 1e-10), the mirror symmetry of the loads
+(:math:`C_l = C_m = 0` to round-off, checked) for a mirror-symmetric panel
+set at zero incidence before the pulse, the two load routes against each
+other (self-check), the potential-flow panel solution on an ellipse against
+the exact surface speed and its order (checked), and, for a circle in the
+shedding range, St, mean Cd and the lift amplitude against the ``cylinder``
+case's references. The other means, and the stagnation and separation
+points of the wall vorticity along the contour, are unchecked: the package
+holds no published values for them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..config import Param
+from ..core.geometry import (
+    Body,
+    Circle,
+    Ellipse,
+    Naca,
+    Plate,
+    RoundedPlate,
+    geometry_from_config,
+    rotated,
+    scaled,
+)
+from ..errors import ConfigError
+from ..io.atomic import save_figure
+from ..post.plots import field_colorbar, fixed_scale_if_roundoff
+from ..vortex.scheme import VortexMethod
+from .base import Case, Figure, cases
+from .vm_cases import (
+    MIN_SATURATED_PERIODS,
+    SATURATION_TOLERANCE,
+    Cylinder,
+    _require_dt,
+    _vm_model,
+    _vm_params,
+)
+
+__all__ = ["BodyFlow", "BodyGeometry", "MomentVortexMethod", "body_panels", "reference_length"]
+
+#: tolerance of the Kelvin check (the cylinder cases' bound)
+KELVIN_TOLERANCE = 1e-10
+#: the mirror-symmetry check: max(|Cl|, |Cm|) relative to max |Cd| before the pulse
+SYMMETRY_TOLERANCE = 1e-8
+#: the two load routes' time means, relative to the mean force coefficient |(Cd, Cl)|
+#: (the impulsive cylinder's bound, tests/test_vm_cases.py)
+IMPULSE_TOLERANCE = 0.05
+#: the panel solution's L2 order on an ellipse (second order, panels/ docstring)
+POTENTIAL_ORDER, POTENTIAL_ORDER_TOLERANCE = 2.0, 0.15
+#: largest panel count whose potential-flow check (a dense LU at 2n) is computed
+POTENTIAL_MAX_PANELS = 1000
+
+
+# ---- the model: the vortex method with the moment -----------------------------------------
+class MomentVortexMethod(VortexMethod):
+    r"""The vortex method of :mod:`sphvortex.vortex.scheme` with the moment of the wall stresses.
+
+    Adds the columns ``cm``, ``cm_pressure``, ``cm_friction`` (and per body
+    ``body0_cm`` ... with several bodies): :math:`C_m = M/(\tfrac12\rho U^2 L^2)`,
+
+    .. math::
+        M = \sum_k (m_k - x_m)\times\bigl(-p_k\,n_k + \mu\,\omega_k\,t_k\bigr)\Delta s_k
+            + (x_c - x_m)\times(-\rho A\,\dot U_r),
+
+    positive counter-clockwise, from the same panel pressures :math:`p_k`
+    (3-21), (3-22) and wall vorticities :math:`\omega_k` as the force (3-20),
+    at the same times (pressure at :math:`t - \Delta t/2`, friction at
+    :math:`t`). The last term is the moment of the frame force of an
+    accelerating stream, :math:`-\rho A\dot U_r`, which acts at the body's
+    centroid :math:`x_c` (it is the force of the uniform pressure gradient
+    :math:`\rho\dot U_r`, whose moment about :math:`x_m` is that of its
+    resultant at the centroid, by the divergence theorem).
+
+    Parameters
+    ----------
+    moment_point : (float, float)
+        :math:`x_m`. The other parameters are :class:`VortexMethod`'s.
+    """
+
+    parameters = {**VortexMethod.parameters, "moment_point": (0.0, 0.0)}
+
+    def __init__(self, integrator: str = "rk4", **params):
+        super().__init__(integrator, **params)
+        xm = np.asarray(self.params["moment_point"], dtype=np.float64).reshape(-1)
+        if xm.shape != (2,) or not np.all(np.isfinite(xm)):
+            raise ConfigError(
+                "moment_point", f"got {self.params['moment_point']!r}; allowed: two finite numbers"
+            )
+        self.moment_point = xm
+        extra = ["cm", "cm_pressure", "cm_friction"]
+        if self.multi:
+            extra += [f"{n}_{c}" for n in self.panels.names for c in extra[:3]]
+        # the checkpoint stores the load columns in this order: the moments restart with them
+        self._load_columns = (*self._load_columns, *extra)
+        self._loads = dict.fromkeys(self._load_columns, math.nan)
+
+    def _update_loads(self, t, dt, cycle_end: bool = True):
+        super()._update_loads(t, dt, cycle_end)
+        q = 0.5 * self.rho * self.speed**2 * self.length**2
+        xm = self.moment_point
+        du = (self.stream_at(t + dt) - self.stream_at(t)) / dt
+        p, ow = self._p, self.omega_wall
+        mu = self.rho * self.nu
+        total = np.zeros(2)
+        for b, (P, sl) in enumerate(zip(self.bodies, self._slices, strict=True)):
+            r = P.midpoint - xm
+            fp = -(p[sl] * P.length)[:, None] * P.normal
+            frame = -self.rho * P.area * du
+            rc = P.centroid - xm
+            mp = np.sum(r[:, 0] * fp[:, 1] - r[:, 1] * fp[:, 0])
+            mp += rc[0] * frame[1] - rc[1] * frame[0]
+            w = ow[sl]
+            if np.all(np.isfinite(w)):
+                ff = mu * (w * P.length)[:, None] * P.tangent
+                mf = np.sum(r[:, 0] * ff[:, 1] - r[:, 1] * ff[:, 0])
+            else:
+                mf = math.nan
+            total += (mp, mf)
+            if self.multi:
+                name = self.panels.names[b]
+                self._loads[f"{name}_cm"] = (mp + mf) / q
+                self._loads[f"{name}_cm_pressure"] = mp / q
+                self._loads[f"{name}_cm_friction"] = mf / q
+        self._loads["cm"] = (total[0] + total[1]) / q
+        self._loads["cm_pressure"] = total[0] / q
+        self._loads["cm_friction"] = total[1] / q
+        # the diagnostics' columns in one order from the first row on
+        self._loads = {k: self._loads[k] for k in self._load_columns}
+
+
+# ---- geometry: bodies, reference length, pivot ----------------------------------------------
+def reference_length(body: Body) -> tuple[float, str]:
+    """The default reference length of ``body`` and what it is."""
+    if isinstance(body, Circle):
+        return 2.0 * body.radius, "diameter"
+    if isinstance(body, Ellipse):
+        return 2.0 * body.a, "axis 2A of ellipse:A,B"
+    if isinstance(body, Naca):
+        return body.chord, "chord"
+    if isinstance(body, Plate | RoundedPlate):
+        return body.length, "plate length"
+    lo, hi = body.bounds
+    return float(hi[1] - lo[1]), "cross-stream extent"
+
+
+def _pivot(body: Body) -> np.ndarray:
+    """Quarter chord of a NACA section, centre of a circle, ellipse or plate, else the centroid."""
+    c = getattr(body, "center", None)
+    if c is not None:
+        return np.asarray(c, dtype=np.float64).copy()
+    v = body.vertices
+    w = np.roll(v, -1, axis=0)
+    cross = v[:, 0] * w[:, 1] - w[:, 0] * v[:, 1]
+    return np.array([np.sum((v[:, 0] + w[:, 0]) * cross), np.sum((v[:, 1] + w[:, 1]) * cross)]) / (
+        3.0 * np.sum(cross)
+    )
+
+
+def body_panels(body: Body, n: int):
+    """``n`` vortex-sheet panels on ``body``.
+
+    A circle gets the inscribed regular polygon (as the ``cylinder`` case), an
+    ellipse the vertices at equal steps of its parameter
+    (:meth:`~sphvortex.vortex.panels.Panels.ellipse`: denser at the ends of the
+    major axis), a NACA section its own cosine-spaced points (``n`` or
+    ``n - 1`` of them, one edge then split), every other body
+    :meth:`~sphvortex.vortex.panels.Panels.from_body` (a polygon keeps its
+    corners).
+    """
+    from ..vortex.panels import Panels
+
+    if isinstance(body, Circle):
+        return Panels.circle(body.radius, n, center=body.center)
+    if isinstance(body, Ellipse):
+        return Panels.ellipse(body.a, body.b, n, center=body.center, angle=body.angle)
+    if isinstance(body, Naca):
+        body = body.with_points(n)
+    return Panels.from_body(body, n)
+
+
+@dataclass(frozen=True)
+class BodyGeometry:
+    """The bodies of a run in units of :math:`L`, at incidence, and the reference data.
+
+    Attributes
+    ----------
+    bodies : list of Body
+        Scaled by :math:`1/L` and turned by ``--angle`` about :attr:`pivot`.
+    length : float
+        :math:`L` in the units of ``--body``.
+    length_kind : str
+        What :math:`L` is (``"chord"``, ``"given"`` ...).
+    pivot : ndarray, shape (2,)
+        Centre of the ``--angle`` rotation [L].
+    moment_point : ndarray, shape (2,)
+        :math:`x_m` [L].
+    """
+
+    bodies: list
+    length: float
+    length_kind: str
+    pivot: np.ndarray
+    moment_point: np.ndarray
+
+
+def _parse_bodies(spec: str) -> list[Body]:
+    text = str(spec).strip()
+    if text and ":" not in text.split(";")[0] and ";" not in text:
+        # a bare path names a contour file
+        text = f"csv:{text}"
+    try:
+        bodies = geometry_from_config(text, parameter="body", base=Path.cwd())
+    except ConfigError as exc:
+        if exc.parameter == "body":
+            raise
+        raise ConfigError("body", str(exc)) from None
+    if not bodies:
+        raise ConfigError("body", "got no body; allowed: a short string, csv:PATH, or several ';'")
+    return bodies
+
+
+# ---- the case -----------------------------------------------------------------------------
+@cases.register()
+class BodyFlow(Case):
+    r"""Flow past any 2D body (or several), impulsively or smoothly started, by the vortex method.
+
+    See the module docstring for the units (the body scaled to a reference
+    length :math:`L = 1`), the angle (nose-up, clockwise about the pivot) and
+    the moment (counter-clockwise positive about ``--moment-point``).
+    Symmetry breaking as in the ``cylinder`` case: a pulse over
+    ``--kick-duration`` from ``--kick-start``, by default a motion across the
+    stream (``--kick`` in U; exact for any body and for several), or a
+    rotation (``--kick-mode rotation``, ``--kick`` in :math:`U/(L/2)`, one body
+    only: the contour is not turned, exact for a circle and a small-amplitude
+    approximation otherwise).
+    """
+
+    name = "body"
+    description = (
+        "Flow past any 2D body (ellipse, NACA 4-digit, plate, polygon, contour file; several "
+        "bodies), --method vm: Cd, Cl, Cm by wall stress, Cd, Cl by impulse, St."
+    )
+    runtime = (
+        "vm, one thread: about 1 min for the first L/U at the defaults (NACA 0012, Re = 1000, "
+        "320 panels, 50 steps, 42k vortices at t = 1); each step costs more as the wake grows"
+    )
+    time_unit = "L/U"
+    methods = ("vm",)
+    schemes = {"vm": ("viscous",)}
+    U = 1.0
+    params = (
+        Param(
+            "body",
+            "naca:0012",
+            "ellipse:A,B | naca:MPTT | plate:L,T | circle:X,Y,R | rectangle:... | polygon:... | "
+            "csv:PATH (or a bare path) | several joined by ';' (docs/bodies.md; options such "
+            "as naca:0012,te=blunt or plate:1,0.02,ends=round)",
+            str,
+        ),
+        Param(
+            "angle",
+            0.0,
+            "angle of attack [deg], positive nose-up: the bodies turn clockwise about the pivot "
+            "(quarter chord of a NACA section, centre otherwise, of the first body)",
+            float,
+            -180.0,
+            180.0,
+        ),
+        Param(
+            "ref_length",
+            None,
+            "reference length L of Re and the coefficients, in the units of --body (default: "
+            "NACA chord, plate length, circle diameter, 2A of an ellipse, else the cross-stream "
+            "extent; of the first body); the bodies are scaled by 1/L",
+            float,
+            0.0,
+            low_open=True,
+        ),
+        Param(
+            "moment_point",
+            None,
+            "X,Y of the moment reference point [L] (default: the pivot); Cm is positive "
+            "counter-clockwise (nose-down for a body facing the stream)",
+            list,
+            min_items=2,
+        ),
+        Param("re", 1000.0, "Reynolds number UL/ν", float, 1.0, 1e7),
+        Param("resolution", 320, "panels on each body", int, low=8, high=20_000),
+        Param(
+            "start",
+            "impulsive",
+            "start: impulsive, or smooth (accelerated from rest)",
+            str,
+            choices=("impulsive", "smooth"),
+        ),
+        Param("start_time", 1.0, "acceleration time of the smooth start [L/U]", float, 0.0,
+              low_open=True),
+        Param(
+            "kick_mode",
+            "translation",
+            "symmetry-breaking pulse: translation across the stream, or rotation (one body)",
+            str,
+            choices=("translation", "rotation"),
+        ),
+        Param("kick", 0.5, "peak of the pulse: cross speed [U] or rotation rate [U/(L/2)] "
+              "(0: none)", float),
+        Param("kick_start", 3.0, "start of the pulse [L/U]", float, low=0.0),
+        Param("kick_duration", 1.0, "duration of the pulse [L/U]", float, 0.0, low_open=True),
+        Param("periods", 10, "shedding periods analysed", int, low=2, high=1000),
+    )  # fmt: skip
+    params = params + tuple(
+        dataclasses.replace(p, help=p.help.replace("[D]", "[L]"))
+        for p in _vm_params(drop_tol=1e-8, wake_cut=10.0, band_spacing=0.5)
+    )
+    defaults = {"tf": 20.0, "dt": 0.02, "cfl": 1.0, "output_dt": 5.0, "checkpoint_dt": 5.0}
+    smoke_args = ("--resolution", "64", "--re", "200", "--dt", "0.05")
+
+    # ---- geometry -----------------------------------------------------------------------
+    def geometry(self, cfg) -> BodyGeometry:
+        """The bodies of ``cfg`` in units of :math:`L` at the incidence ``--angle``."""
+        raw = _parse_bodies(cfg["body"])
+        if cfg.get("ref_length") is not None:
+            L, kind = float(cfg["ref_length"]), "given"
+        else:
+            L, kind = reference_length(raw[0])
+        bodies = [scaled(b, 1.0 / L) for b in raw]
+        pivot = _pivot(bodies[0])
+        # nose-up is clockwise
+        turn = -math.radians(float(cfg["angle"]))
+        if turn != 0.0:
+            bodies = [rotated(b, turn, pivot) for b in bodies]
+        mp = cfg.get("moment_point")
+        if mp is None:
+            xm = pivot.copy()
+        else:
+            if len(mp) != 2:
+                raise ConfigError("moment_point", f"got {len(mp)} numbers; allowed: X,Y")
+            xm = np.array(mp, dtype=np.float64)
+        return BodyGeometry(bodies, L, kind, pivot, xm)
+
+    def panels(self, cfg):
+        """The panels of every body: a :class:`Panels`, or a :class:`BodySet` for several."""
+        from ..vortex.panels import BodySet
+
+        geo = self.geometry(cfg)
+        n = int(cfg["resolution"])
+        try:
+            ps = [body_panels(b, n) for b in geo.bodies]
+        except ConfigError as exc:
+            if exc.parameter != "points":
+                raise
+            # the geometry module has checked the contour; a crossing here is the panel
+            # check's round-off on collinear panels of an oblique straight side
+            raise ConfigError(
+                "body",
+                f"{str(exc).split(': ', 1)[-1]} (collinear panels of an oblique straight side "
+                "can look crossed to round-off: change --resolution or --angle slightly)",
+            ) from None
+        if len(ps) == 1:
+            return ps[0]
+        try:
+            return BodySet(ps)
+        except ConfigError as exc:
+            raise ConfigError("body", str(exc).split(": ", 1)[-1]) from None
+
+    def validate(self, cfg):
+        _require_dt(cfg)
+        geo = self.geometry(cfg)
+        several = len(geo.bodies) > 1
+        if several and cfg["kick_mode"] == "rotation" and cfg["kick"] != 0.0:
+            raise ConfigError(
+                "kick_mode", "got 'rotation' with several bodies (not implemented); allowed: "
+                "translation, or --kick 0"
+            )  # fmt: skip
+        self.panels(cfg)
+
+    def build(self, cfg):
+        if cfg["method"] != "vm":
+            raise ConfigError("method", f"got {cfg['method']!r}; allowed: vm")
+        geo = self.geometry(cfg)
+        rate = self.U / 0.5 if cfg["kick_mode"] == "rotation" else self.U
+        kw = dict(
+            nu=self.U / cfg["re"],
+            u_inf=(self.U, 0.0),
+            panels=self.panels(cfg),
+            speed=self.U,
+            length=1.0,
+            start=cfg["start"],
+            start_time=cfg["start_time"],
+            perturbation=cfg["kick_mode"] if cfg["kick"] != 0.0 else "none",
+            perturbation_amplitude=cfg["kick"] * rate,
+            perturbation_start=cfg["kick_start"],
+            perturbation_duration=cfg["kick_duration"],
+        )
+        try:
+            # the options of the vortex-method cases (grid spacing, band spacing ...) exactly
+            # as the cylinder takes them; the moment is a subclass of the same scheme
+            base = _vm_model(cfg, **kw)
+        except ConfigError as exc:
+            if exc.parameter != "panels":
+                raise
+            # a body-fitted band reaches another body: the user's knob is the layout or dt
+            msg = str(exc).split(": ", 1)[-1]
+            raise ConfigError("body", f"{msg} (move the bodies apart or lower --dt)") from None
+        model = MomentVortexMethod(
+            cfg["integrator"], **base.params, moment_point=tuple(geo.moment_point)
+        )
+        grid = getattr(model.diffusion, "body_grid", None)
+        for b, B in enumerate(model.bodies if grid is not None else ()):
+            try:
+                # built here rather than at the first Stokes step (it is cached for it), so a
+                # corner the body-fitted grid cannot take is refused before the run starts
+                grid(B)
+            except ConfigError as exc:
+                msg = str(exc).split(": ", 1)[-1]
+                raise ConfigError("body", f"body {b}: {msg}") from None
+        return model
+
+    def settings(self, cfg: dict) -> dict:
+        """The conventions of the run: reference length, angle, moment point and sign, pulse."""
+        geo = self.geometry(cfg)
+        xm, pv = geo.moment_point, geo.pivot
+        out = {
+            "reference_length": (
+                f"L = {geo.length:g} in the units of --body ({geo.length_kind}); bodies scaled "
+                "by 1/L, lengths in L, times in L/U, Re = UL/nu"
+            ),
+            "angle": (
+                f"{cfg['angle']:g} deg nose-up: the bodies turned clockwise about "
+                f"({pv[0]:.6g}, {pv[1]:.6g}) L; stream along +x, drag along +x, lift along +y"
+            ),
+            "moment": (
+                f"Cm = M / (0.5 rho U^2 L^2) about ({xm[0]:.6g}, {xm[1]:.6g}) L, positive "
+                "counter-clockwise (nose-down for a body facing the stream)"
+            ),
+        }
+        if cfg["kick"] == 0.0:
+            out["symmetry_breaking"] = "none"
+        else:
+            unit = "U" if cfg["kick_mode"] == "translation" else "U/(L/2)"
+            out["symmetry_breaking"] = (
+                f"{cfg['kick_mode']} pulse, peak {cfg['kick']:g} {unit}, sin over "
+                f"[{cfg['kick_start']:g}, {cfg['kick_start'] + cfg['kick_duration']:g}] L/U"
+            )
+        return out
+
+    # ---- figures ------------------------------------------------------------------------
+    def _is_circle(self, geo: BodyGeometry) -> bool:
+        if len(geo.bodies) != 1:
+            return False
+        b = geo.bodies[0]
+        return isinstance(b, Circle) or (isinstance(b, Ellipse) and b.a == b.b)
+
+    @staticmethod
+    def mirror_symmetric(panels, tol: float = 1e-12) -> bool:
+        """Whether the panel vertices are their own mirror image about the stream axis
+        :math:`y = y_c` through their centre (to ``tol``)."""
+        v = panels.start
+        yc = 0.5 * (v[:, 1].max() + v[:, 1].min())
+        m = np.column_stack([v[:, 0], 2.0 * yc - v[:, 1]])
+        d = np.min(np.hypot(m[:, None, 0] - v[None, :, 0], m[:, None, 1] - v[None, :, 1]), axis=1)
+        return bool(np.max(d) <= tol * max(1.0, float(np.ptp(v))))
+
+    def summary(self, run):
+        from ..post.signals import saturated_periods, shedding
+
+        cfg = self.config_of(run)
+        d = run.diagnostics()
+        geo = self.geometry(cfg)
+        P = self.panels(cfg)
+        t = np.asarray(d["t"], dtype=float)
+        live = np.asarray(d["step"]) > 0
+        figs = [
+            Figure(
+                "circulation_drift",
+                float(np.max(np.abs(d["circulation"]))),
+                0.0,
+                KELVIN_TOLERANCE,
+                source="Kelvin: fluid + bodies + dropped circulation stays 0",
+            )
+        ]
+        if len(geo.bodies) > 1:
+            kel = max(
+                float(np.max(np.abs(d[f"body{b}_circulation"] + d[f"body{b}_released"])))
+                for b in range(len(geo.bodies))
+            )
+            figs.append(
+                Figure(
+                    "kelvin_per_body", kel, 0.0, KELVIN_TOLERANCE,
+                    source="each body's bound circulation is minus what it released",
+                )
+            )  # fmt: skip
+        figs += self._symmetry_figure(cfg, geo, P, d, live)
+        # ---- shedding and the means --------------------------------------------------------
+        periods = int(cfg["periods"])
+        need = max(periods, MIN_SATURATED_PERIODS)
+        st = amp = math.nan
+        why = None
+        try:
+            s = shedding(t[live], d["cl"][live], d["cd"][live], periods=periods)
+            st, amp = s.frequency, s.cl_amplitude
+            window = (t >= s.t_start) & (t <= s.t_end)
+            n_sat = saturated_periods(t[live], d["cl"][live], SATURATION_TOLERANCE)
+            if n_sat < need:
+                why = (
+                    f"the lift holds {n_sat} saturated periods (length and amplitude within "
+                    f"{100 * SATURATION_TOLERANCE:g} % of the last one's), {need} needed: "
+                    "the wake is not yet periodic, run longer"
+                )
+        except ConfigError as exc:
+            why = str(exc).split(": ", 1)[-1]
+            window = live & (t >= 0.5 * t[-1])
+        if why is None:
+            where = f"over {periods} shedding periods, t in [{s.t_start:.4g}, {s.t_end:.4g}] L/U"
+        else:
+            where = f"mean over the last half of the run, t in [{0.5 * t[-1]:.4g}, {t[-1]:.4g}]"
+        means = {}
+        for k in (
+            "cd", "cd_pressure", "cd_friction", "cl", "cl_pressure", "cl_friction",
+            "cm", "cm_pressure", "cm_friction", "cd_impulse", "cl_impulse",
+        ):  # fmt: skip
+            v = np.asarray(d[k], dtype=float)[window] if k in d else np.zeros(0)
+            means[k] = float(np.mean(v)) if v.size and np.all(np.isfinite(v)) else math.nan
+        figs += self._impulse_figures(means, where)
+        refs = Cylinder.references(float(cfg["re"])) if self._is_circle(geo) else {}
+        no_ref = (
+            "no published value for this body at these parameters in the package (docs/bodies.md)"
+        )
+        xm = geo.moment_point
+        moment = (
+            f"about ({xm[0]:.4g}, {xm[1]:.4g}) L, counter-clockwise positive "
+            "(nose-down for a body facing the stream)"
+        )
+        for k, what in (
+            ("cd", "wall stress (3-20), pressure + friction"),
+            ("cd_pressure", "wall stress, pressure part"),
+            ("cd_friction", "wall stress, friction part"),
+            ("cl", "wall stress (3-20), pressure + friction"),
+            ("cl_pressure", "wall stress, pressure part"),
+            ("cl_friction", "wall stress, friction part"),
+            ("cm", f"wall stress, {moment}"),
+            ("cm_pressure", f"pressure part, {moment}"),
+            ("cm_friction", f"friction part, {moment}"),
+            ("cd_impulse", "impulse -rho dI/dt"),
+            ("cl_impulse", "impulse -rho dI/dt"),
+        ):
+            name, src = f"{k}_mean", f"{what}; {where}"
+            if k == "cd" and math.isfinite(refs.get("cd_mean", math.nan)) and why is None:
+                figs.append(
+                    Figure(name, means[k], refs["cd_mean"], 0.08, True,
+                           f"2D simulations (Liu et al. 1998); {src}")
+                )  # fmt: skip
+            else:
+                reason = no_ref if why is None or k != "cd" or not refs else why
+                figs.append(Figure.unchecked(name, means[k], reason, src))
+        src_st = "upward zero crossings of the lift, St = f L / U"
+        for name, value, key, tol, source in (
+            ("strouhal", st, "st", 0.05, f"Williamson (1988) fit; {src_st}"),
+            ("cl_amplitude", amp, "cl_amplitude", 0.3, "2D simulations, interpolated"),
+        ):
+            ref = refs.get(key, math.nan)
+            if why is not None:
+                figs.append(
+                    Figure.unchecked(name, value, why, source, "fL/U" if key == "st" else "")
+                )
+            elif math.isfinite(ref):
+                figs.append(Figure(name, value, ref, tol, True, source,
+                                   "fL/U" if key == "st" else ""))  # fmt: skip
+            else:
+                figs.append(Figure.unchecked(name, value, no_ref, source))
+        figs += self._potential_figures(geo, int(cfg["resolution"]))
+        figs += self._separation_figures(run, geo, P)
+        return figs
+
+    @staticmethod
+    def separation(s, omega) -> tuple[float, float, float]:
+        r"""Stagnation and separation points from the wall vorticity along the arc length.
+
+        With :math:`s` positive over the upper side, an attached boundary layer
+        has :math:`\omega_w < 0` above and :math:`> 0` below; the stagnation
+        point is the downward zero crossing of :math:`\omega_w(s)` nearest to
+        :math:`s = 0`, each separation point the nearest upward crossing on
+        either side of it (linear interpolation between panels). NaN where
+        there is none (attached to the end of the contour).
+
+        Returns
+        -------
+        (s_stagnation, s_upper, s_lower) : floats [L]
+        """
+        s, w = np.asarray(s, dtype=float), np.asarray(omega, dtype=float)
+        o = np.argsort(s)
+        s, w = s[o], w[o]
+        if len(s) < 2 or not np.all(np.isfinite(w)):
+            return math.nan, math.nan, math.nan
+        i = np.flatnonzero((w[:-1] > 0.0) & (w[1:] <= 0.0))
+        j = np.flatnonzero((w[:-1] < 0.0) & (w[1:] >= 0.0))
+
+        def zero(k):
+            return float(s[k] - w[k] * (s[k + 1] - s[k]) / (w[k + 1] - w[k]))
+
+        if not len(i):
+            return math.nan, math.nan, math.nan
+        stag = min((zero(k) for k in i), key=abs)
+        ups = [zero(k) for k in j]
+        above = [v for v in ups if v > stag]
+        below = [v for v in ups if v < stag]
+        return stag, min(above, default=math.nan), max(below, default=math.nan)
+
+    def _separation_figures(self, run, geo, P) -> list[Figure]:
+        """Separation points of the last snapshot (one body), unchecked."""
+        from ..vortex.panels import Panels
+
+        snaps = run.snapshots()
+        if not isinstance(P, Panels) or not snaps:
+            return []
+        attrs, groups = run.read(snaps[-1])
+        omega = groups.get("wall", {}).get("omega")
+        if omega is None:
+            return []
+        s = self.arc_length(P, self.leading_point(geo.bodies[0], P))
+        stag, up, lo = self.separation(s, omega)
+        src = (
+            f"zero crossings of the wall vorticity at t = {float(attrs['t']):.4g} L/U, arc length "
+            "from the leading point (upper side > 0)"
+        )
+        why = "no published value for this body at these parameters in the package"
+        out = []
+        for name, v, what in (
+            ("stagnation_s", stag, "stagnation point"),
+            ("separation_upper_s", up, "upper separation point"),
+            ("separation_lower_s", lo, "lower separation point"),
+        ):
+            reason = why if math.isfinite(v) else "none found: attached to the end of the contour"
+            out.append(Figure.unchecked(name, v, reason, f"{what}: {src}", "L"))
+        return out
+
+    def _symmetry_figure(self, cfg, geo, P, d, live) -> list[Figure]:
+        """Cl = Cm = 0 to round-off for a mirror-symmetric panel set facing the stream."""
+        from ..vortex.panels import Panels
+
+        if not isinstance(P, Panels) or not self.mirror_symmetric(P):
+            return []
+        yc = 0.5 * (P.start[:, 1].max() + P.start[:, 1].min())
+        if abs(geo.moment_point[1] - yc) > 1e-12:
+            return []
+        until = cfg["kick_start"] if cfg["kick"] != 0.0 else math.inf
+        m = live & (np.asarray(d["t"]) <= until + 1e-12)
+        if not np.any(m):
+            return []
+        scale = float(np.max(np.abs(d["cd"][m])))
+        err = max(float(np.max(np.abs(d["cl"][m]))), float(np.max(np.abs(d["cm"][m]))))
+        return [
+            Figure(
+                "load_asymmetry",
+                err / scale if scale > 0 else math.nan,
+                0.0,
+                SYMMETRY_TOLERANCE,
+                source="mirror symmetry of the panels about the stream axis: Cl = Cm = 0 "
+                f"(max |Cl|, |Cm| / max |Cd| before the pulse, t <= {min(until, d['t'][-1]):g})",
+            )
+        ]
+
+    @staticmethod
+    def _impulse_figures(means, where) -> list[Figure]:
+        scale = math.hypot(means["cd"], means["cl"])
+        out = []
+        for k in ("cd", "cl"):
+            dif = abs(means[f"{k}_impulse"] - means[k]) / scale if scale > 0 else math.nan
+            out.append(
+                Figure.self_check(
+                    f"{k}_impulse_vs_wall_stress",
+                    dif,
+                    0.0,
+                    IMPULSE_TOLERANCE,
+                    source="the code's two load routes: -rho dI/dt against the wall stress "
+                    f"(3-20)-(3-22), difference of the means / |(Cd, Cl)|; {where}",
+                )
+            )
+        return out
+
+    @staticmethod
+    def potential_flow_error(body: Ellipse, n: int) -> float:
+        r"""L2 error of the panel-mean wall speed of ``n`` panels on ``body`` in a unit stream.
+
+        The exact tangential speed on the ellipse :math:`x' = a\cos\eta`,
+        :math:`y' = b\sin\eta` (body frame, turned by :math:`\beta`) in a stream
+        at :math:`\alpha = -\beta` to its axis, without circulation, is
+
+        .. math:: u\cdot t = -U(a + b)\,\frac{\sin(\eta - \alpha)}
+                  {\sqrt{a^2\sin^2\eta + b^2\cos^2\eta}},
+
+        taken at the parameter mid-way between each panel's vertices; the error
+        is :math:`\bigl(\sum_k\Delta s_k e_k^2/\sum_k\Delta s_k\bigr)^{1/2}`.
+        """
+        P = body_panels(body, n)
+        w = P.solve(u_inf=(1.0, 0.0))
+        eta = 2.0 * np.pi * (np.arange(n) + 0.5) / n
+        a, b, alpha = body.a, body.b, -body.angle
+        exact = (
+            -(a + b)
+            * np.sin(eta - alpha)
+            / np.sqrt((a * np.sin(eta)) ** 2 + (b * np.cos(eta)) ** 2)
+        )
+        e = w.u_wall_t - exact
+        return float(np.sqrt(np.sum(P.length * e * e) / P.perimeter))
+
+    def _potential_figures(self, geo, n) -> list[Figure]:
+        if len(geo.bodies) != 1 or not isinstance(geo.bodies[0], Ellipse):
+            return []
+        b = geo.bodies[0]
+        if n > POTENTIAL_MAX_PANELS:
+            why = f"not computed above {POTENTIAL_MAX_PANELS} panels (a dense LU at 2n)"
+            return [Figure.unchecked("panel_potential_order", math.nan, why)]
+        e1, e2 = self.potential_flow_error(b, n), self.potential_flow_error(b, 2 * n)
+        order = math.log2(e1 / e2)
+        src = (
+            f"panel-mean wall speed of the potential flow (3-15) on the ellipse, {n} and {2 * n} "
+            "panels, against the exact u.t = -U(a+b) sin(eta - alpha) / sqrt(a^2 sin^2 eta + "
+            "b^2 cos^2 eta)"
+        )
+        return [
+            Figure("panel_potential_order", order, POTENTIAL_ORDER, POTENTIAL_ORDER_TOLERANCE,
+                   source=src),
+            Figure.unchecked(
+                "panel_potential_l2_error", e1,
+                "its constant depends on the shape; the order beside it is the check",
+                src, "U",
+            ),
+        ]  # fmt: skip
+
+    # ---- plots --------------------------------------------------------------------------
+    @staticmethod
+    def arc_length(P, lead: np.ndarray) -> np.ndarray:
+        r"""Signed arc length of the panel midpoints from the contour point nearest ``lead``.
+
+        Positive clockwise, i.e. over the upper side of a body facing a stream
+        along :math:`+x`, negative along the lower side, in
+        :math:`(-\ell/2, \ell/2]` with :math:`\ell` the perimeter.
+        """
+        i0 = int(np.argmin(np.hypot(*(P.start - lead).T)))
+        L = np.roll(P.length, -i0)
+        s_ccw = np.roll(np.cumsum(L) - 0.5 * L, i0)
+        per = P.perimeter
+        return -(np.mod(s_ccw + 0.5 * per, per) - 0.5 * per)
+
+    @staticmethod
+    def leading_point(body: Body, P) -> np.ndarray:
+        """The nose of a NACA section; otherwise the middle of the most upstream vertices."""
+        if isinstance(body, Naca):
+            return body.leading_edge
+        v = P.start
+        front = v[:, 0] <= v[:, 0].min() + 1e-9 * max(1.0, float(np.ptp(v)))
+        mid = 0.5 * (v[front, 1].max() + v[front, 1].min())
+        k = np.flatnonzero(front)[int(np.argmin(np.abs(v[front, 1] - mid)))]
+        return v[k]
+
+    def plot(self, run):
+        """``wake.png`` (vorticity, Cp and wall vorticity along the contour) and ``forces.png``."""
+        return self.plot_wake(run) + self.plot_forces(run)
+
+    def plot_wake(self, run):
+        """Vorticity field, :math:`C_p(s)` and :math:`\\omega_w(s)` at the last snapshot."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+        from matplotlib.patches import Polygon as Patch
+
+        from ..vortex import fields
+        from ..vortex.panels import BodySet
+
+        snaps = run.snapshots()
+        if not snaps:
+            return []
+        attrs, groups = run.read(snaps[-1])
+        part, wall = groups.get("particles", {}), groups.get("wall", {})
+        if "g" not in wall:
+            return []
+        cfg = self.config_of(run)
+        geo = self.geometry(cfg)
+        model = self.build(cfg)
+        P = model.panels
+        bodies = P.bodies if isinstance(P, BodySet) else [P]
+        lo = np.min([B.start.min(axis=0) for B in bodies], axis=0)
+        hi = np.max([B.start.max(axis=0) for B in bodies], axis=0)
+        x0, x1, y0, y1 = lo[0] - 1.0, hi[0] + 6.0, lo[1] - 1.5, hi[1] + 1.5
+        h = max(model.h, (x1 - x0) / 500.0)
+        gx, gy = np.arange(x0, x1 + 0.5 * h, h), np.arange(y0, y1 + 0.5 * h, h)
+        X, Y = np.meshgrid(gx, gy)
+        pts = np.column_stack([X.ravel(), Y.ravel()])
+        om = fields.vorticity(
+            pts, part.get("x", np.zeros((0, 2))), part.get("gamma", np.zeros(0)), model.sigma,
+            model.core,
+        ).reshape(X.shape)  # fmt: skip
+        fig, axes = plt.subplots(1, 3, figsize=(15, 3.8), gridspec_kw={"width_ratios": [2.6, 1, 1]})
+        ax = axes[0]
+        lim = max(float(np.percentile(np.abs(om), 99.5)), 1e-12)
+        mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+        for B in bodies:
+            ax.add_patch(Patch(B.start, closed=True, color="0.4"))
+        field_colorbar(fig, ax, mesh, "ω [U/L]", "x/L", "y/L")
+        ax.set_title(f"vorticity, t = {attrs['t']:.4g} L/U, {len(part.get('gamma', ()))} vortices")
+        owner = np.asarray(wall.get("body", np.zeros(len(wall["cp"]), dtype=np.int64)))
+        for b, (B, body) in enumerate(zip(bodies, geo.bodies, strict=True)):
+            s = self.arc_length(B, self.leading_point(body, B))
+            o = np.argsort(s)
+            label = f"body {b}" if len(bodies) > 1 else None
+            axes[1].plot(s[o], np.asarray(wall["cp"])[owner == b][o], label=label)
+            axes[2].plot(s[o], np.asarray(wall["omega"])[owner == b][o], label=label)
+        axes[2].axhline(0.0, color="k", lw=0.5)
+        for ax, ylabel, title in (
+            (axes[1], "$C_p$", "Cp along the contour"),
+            (axes[2], "$ω_w$ [U/L]", "wall vorticity"),
+        ):
+            ax.set_xlabel("arc length s [L]")
+            ax.set_ylabel(ylabel)
+            ax.set_title(f"{title}\n(s from the leading point, upper side s > 0)", fontsize=9)
+            if len(bodies) > 1:
+                ax.legend(fontsize=7)
+        fig.tight_layout()
+        out = run.plots / "wake.png"
+        save_figure(fig, out)
+        plt.close(fig)
+        return [out]
+
+    def plot_forces(self, run):
+        """Cd, Cl and Cm against time: wall stress (pressure, friction parts) and impulse."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        d = run.diagnostics()
+        if len(d.get("t", ())) < 2:
+            return []
+        t = np.asarray(d["t"])[1:]
+        fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+        for ax, c in zip(axes, ("cd", "cl", "cm"), strict=True):
+            ax.plot(t, d[c][1:], "k-", lw=1.2, label=f"{c} (wall stress)")
+            for part, style in (("pressure", "b-"), ("friction", "g-")):
+                ax.plot(t, d[f"{c}_{part}"][1:], style, lw=0.8, label=part)
+            if f"{c}_impulse" in d:
+                ax.plot(t, d[f"{c}_impulse"][1:], "r--", lw=0.8, label="impulse")
+            fixed_scale_if_roundoff(ax, d[c][1:])
+        xm = self.geometry(self.config_of(run)).moment_point
+        for ax, name, sym in zip(
+            axes, ("drag", "lift", f"moment about ({xm[0]:.3g}, {xm[1]:.3g}), ccw > 0"),
+            ("C_d", "C_l", "C_m"), strict=True,
+        ):  # fmt: skip
+            ax.set_xlabel("t [L/U]")
+            ax.set_ylabel(f"${sym}$")
+            ax.set_title(f"{name}, Re = {run.config['re']:g}", fontsize=9)
+            ax.legend(fontsize=7, loc="upper right")
+        fig.tight_layout()
+        out = run.plots / "forces.png"
+        save_figure(fig, out)
+        plt.close(fig)
+        return [out]
