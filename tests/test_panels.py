@@ -271,6 +271,13 @@ def test_target_cost_model_of_the_treecode():
     assert B.target_cost(far)[0] == 1.0
 
 
+def test_collinear_panels_of_an_oblique_side_do_not_cross():
+    # a straight oblique side cut into many panels: their cross products are zero up to
+    # round-off and once took either sign, refusing the polygon as self-crossing
+    P = Panels.polygon([[0.0, 0.0], [1.0, 0.0], [0.02, 0.5], [0.0, 1.0]], 320)
+    assert P.n == 320
+
+
 def test_bad_input_names_the_parameter():
     with pytest.raises(sv.ConfigError) as e:
         Panels([[0, 0], [1, 0]])

@@ -434,11 +434,19 @@ def _patch_tree(a, t, L, omega0, nstart, nend, nleft, ncx, ncy, nrad, mx, my, lo
 
 @nb.njit(cache=True)
 def _segments_cross(p, q, r, s):
-    # proper intersection of segments pq and rs (shared end points excluded)
+    # proper intersection of segments pq and rs (shared end points excluded). An
+    # orientation within round-off of zero counts as collinear, not as a side: the
+    # panels of one straight oblique side are collinear, and their rounded cross
+    # products took either sign and read as crossings
+    tol = 1e-12 * (
+        (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (s[0] - r[0]) ** 2 + (s[1] - r[1]) ** 2
+    )
     d1 = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
     d2 = (q[0] - p[0]) * (s[1] - p[1]) - (q[1] - p[1]) * (s[0] - p[0])
     d3 = (s[0] - r[0]) * (p[1] - r[1]) - (s[1] - r[1]) * (p[0] - r[0])
     d4 = (s[0] - r[0]) * (q[1] - r[1]) - (s[1] - r[1]) * (q[0] - r[0])
+    if abs(d1) <= tol or abs(d2) <= tol or abs(d3) <= tol or abs(d4) <= tol:
+        return False
     return d1 * d2 < 0.0 and d3 * d4 < 0.0
 
 
