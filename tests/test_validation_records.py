@@ -60,7 +60,7 @@ def _headline_params():
         yield pytest.param(e, id=e.name, marks=marks)
 
 
-@pytest.mark.parametrize("entry", _headline_params())
+@pytest.mark.parametrize("entry", list(_headline_params()))
 def test_headline_record_is_in_its_band(entry):
     rec = records.current_record(entry)
     assert rec is not None, f"no record: python validation/run.py {entry.name}"
