@@ -116,3 +116,25 @@ def test_bad_input(call, name):
     with pytest.raises(ConfigError) as exc:
         call(P)
     assert exc.value.parameter == name
+
+
+def test_surface_moment_of_uniform_stresses_on_a_circle():
+    # about the centre a pressure of any distribution has no moment on a circle (its normals
+    # are radial), a uniform pressure none about any point; a uniform wall vorticity gives
+    # M_f = mu omega R * (perimeter), the midpoint rule's R being the midpoints' radius
+    P = Panels.circle(0.5, 64)
+    rng = np.random.default_rng(3)
+    mp, mf = loads.surface_moment(P, rng.normal(size=64), np.zeros(64), 0.01, (0.0, 0.0))
+    assert abs(mp) < 1e-15 and mf == 0.0
+    mp, _ = loads.surface_moment(P, np.full(64, 2.5), np.zeros(64), 0.01, (0.3, -0.7))
+    assert abs(mp) < 1e-14
+    r_mid = float(np.hypot(*P.midpoint[0]))
+    _, mf = loads.surface_moment(P, np.zeros(64), np.full(64, 3.0), 0.01, (0.0, 0.0))
+    assert mf == pytest.approx(0.01 * 3.0 * r_mid * P.perimeter, rel=1e-13)
+    # about another point the friction moment adds that of the net friction force
+    _, ff = loads.surface_force(P, np.zeros(64), np.full(64, 3.0), 0.01)
+    _, mf2 = loads.surface_moment(P, np.zeros(64), np.full(64, 3.0), 0.01, (0.2, 0.1))
+    assert mf2 == pytest.approx(mf - (0.2 * ff[1] - 0.1 * ff[0]), abs=1e-15)
+    with pytest.raises(ConfigError) as e:
+        loads.surface_moment(P, np.zeros(64), np.zeros(64), 0.01, (0.0, np.nan))
+    assert e.value.parameter == "point"

@@ -85,6 +85,7 @@ from ..core.geometry import (
 from ..errors import ConfigError
 from ..io.atomic import save_figure
 from ..post.plots import field_colorbar, fixed_scale_if_roundoff
+from ..vortex import loads
 from ..vortex.scheme import VortexMethod
 from .base import Case, Figure, cases
 from .vm_cases import (
@@ -122,7 +123,8 @@ class MomentVortexMethod(VortexMethod):
         M = \sum_k (m_k - x_m)\times\bigl(-p_k\,n_k + \mu\,\omega_k\,t_k\bigr)\Delta s_k
             + (x_c - x_m)\times(-\rho A\,\dot U_r),
 
-    positive counter-clockwise, from the same panel pressures :math:`p_k`
+    positive counter-clockwise (:func:`sphvortex.vortex.loads.surface_moment` for the
+    sums), from the same panel pressures :math:`p_k`
     (3-21), (3-22) and wall vorticities :math:`\omega_k` as the force (3-20),
     at the same times (pressure at :math:`t - \Delta t/2`, friction at
     :math:`t`). The last term is the moment of the frame force of an
@@ -163,18 +165,14 @@ class MomentVortexMethod(VortexMethod):
         mu = self.rho * self.nu
         total = np.zeros(2)
         for b, (P, sl) in enumerate(zip(self.bodies, self._slices, strict=True)):
-            r = P.midpoint - xm
-            fp = -(p[sl] * P.length)[:, None] * P.normal
+            w = ow[sl]
+            mp, mf = loads.surface_moment(P, p[sl], np.nan_to_num(w), mu, xm)
+            if not np.all(np.isfinite(w)):
+                mf = math.nan
+            # the frame force of the accelerating stream acts at the centroid
             frame = -self.rho * P.area * du
             rc = P.centroid - xm
-            mp = np.sum(r[:, 0] * fp[:, 1] - r[:, 1] * fp[:, 0])
             mp += rc[0] * frame[1] - rc[1] * frame[0]
-            w = ow[sl]
-            if np.all(np.isfinite(w)):
-                ff = mu * (w * P.length)[:, None] * P.tangent
-                mf = np.sum(r[:, 0] * ff[:, 1] - r[:, 1] * ff[:, 0])
-            else:
-                mf = math.nan
             total += (mp, mf)
             if self.multi:
                 name = self.panels.names[b]

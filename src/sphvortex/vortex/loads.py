@@ -60,6 +60,7 @@ __all__ = [
     "impulse",
     "pressure_coefficient",
     "surface_force",
+    "surface_moment",
     "wall_pressure",
     "wall_vorticity",
 ]
@@ -188,6 +189,37 @@ def surface_force(panels: Panels, p, omega_wall, mu: float):
     fp = -np.sum((p * L)[:, None] * panels.normal, axis=0)
     ff = mu * np.sum((w * L)[:, None] * panels.tangent, axis=0)
     return fp, ff
+
+
+def surface_moment(panels: Panels, p, omega_wall, mu: float, point) -> tuple[float, float]:
+    r"""Pressure and friction parts of the moment of the wall stresses (3-20) about ``point``.
+
+    .. math::
+        M_p = \sum_k (m_k - x_m)\times\bigl(-p_k\, n_k\,\Delta s_k\bigr), \qquad
+        M_f = \mu\sum_k (m_k - x_m)\times\bigl(\omega_k\, t_k\,\Delta s_k\bigr),
+
+    counter-clockwise positive, with :math:`m_k` the panel midpoints and the
+    stresses of :func:`surface_force`. The midpoint rule is exact for the
+    moment of a uniform pressure, zero on a closed contour, so the free
+    constant of the wall pressure (3-21) does not enter.
+
+    Returns
+    -------
+    (float, float)
+        :math:`M_p`, :math:`M_f`.
+    """
+    panels = _panels(panels)
+    p = _per_panel("p", p, panels.n)
+    w = _per_panel("omega_wall", omega_wall, panels.n)
+    xm = np.asarray(point, dtype=np.float64).reshape(-1)
+    if xm.shape != (2,) or not np.all(np.isfinite(xm)):
+        raise ConfigError("point", f"got {point!r}; allowed: two finite numbers")
+    r = panels.midpoint - xm
+    fp = -(p * panels.length)[:, None] * panels.normal
+    ff = float(mu) * (w * panels.length)[:, None] * panels.tangent
+    mp = float(np.sum(r[:, 0] * fp[:, 1] - r[:, 1] * fp[:, 0]))
+    mf = float(np.sum(r[:, 0] * ff[:, 1] - r[:, 1] * ff[:, 0]))
+    return mp, mf
 
 
 def impulse(x, gamma, panels: Panels | None = None, g=None, omega: float = 0.0) -> np.ndarray:
