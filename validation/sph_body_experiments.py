@@ -85,7 +85,7 @@ def wall_curves(case, run, at: float):
         th = np.degrees(np.asarray(w["theta"]))
         o = np.argsort(th)
         return th[o], np.asarray(w["cp"])[o], np.asarray(w["omega"])[o], float(attrs["t"])
-    t, f, lay = case._sph_fields(run, best)
+    t, f, lay = case.sph_snapshot(run, best)
     polar, cp = wall_profile(f["x"], f["cp"], 0.5 * case.D, lay.dx)
     _, om = wall_profile(f["x"], f["vorticity"], 0.5 * case.D, lay.dx)
     th = np.degrees(np.mod(polar + np.pi, 2.0 * np.pi))

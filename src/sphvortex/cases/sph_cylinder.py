@@ -25,6 +25,11 @@ New particles get monotone creation ids at the inflow, so the particles with
 the smallest ids are those present at the start (and the first to enter): the
 paper's Figure 1 plots the first 700,000 of them.
 
+The post-processing of an SPH run (:func:`snapshot_fields`, :func:`wake_rows`,
+:func:`plot_wake`, the kernel-interpolated :func:`vorticity_grid` and the
+:func:`streak_particles`) lives here too; the ``cylinder`` case calls it for
+``--method sph``.
+
 The inflow is uniform, so it must lie where the body no longer slows the
 stream: in unbounded flow the body's doublet and its wake's source (of
 strength :math:`F_x/\rho U`) take :math:`u` on the axis 4 D upstream to about
@@ -46,6 +51,8 @@ import numpy as np
 
 from ..core.geometry import Circle, Rectangle
 from ..errors import ConfigError
+from ..io.atomic import save_figure
+from ..post.plots import field_colorbar
 from ..sph import Domain, Particles, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import fill, hex_cell
@@ -57,8 +64,13 @@ __all__ = [
     "PACK_WIDTH",
     "SPHCylinderLayout",
     "axis_profile",
+    "plot_wake",
     "ramp_speed",
+    "snapshot_fields",
     "spin_pulse",
+    "streak_particles",
+    "vorticity_grid",
+    "wake_rows",
     "wall_profile",
     "wall_shear",
 ]
@@ -283,3 +295,129 @@ def axis_profile(x, u, s, dx):
     if np.count_nonzero(ok) < 2:
         return np.full_like(s, np.nan)
     return np.interp(s, mid[ok], su[ok] / c[ok])
+
+
+# ---- post-processing of a run: the particles at the wall, on the axis, in the wake ----
+def snapshot_fields(case, run, path):
+    """``(t, fluid arrays, layout)`` of an SPH snapshot of ``case`` (the ``cylinder``
+    case), with Cp from the inflow pressure."""
+    cfg = case.config_of(run)
+    lay = case.sph_layout(cfg)
+    attrs, groups = run.read(path)
+    f = {k: np.asarray(v) for k, v in groups["fluid"].items()}
+    # the upstream static pressure: the fluid's first two columns behind the inflow
+    inlet = f["x"][:, 0] < lay.x0 + 2.0 * lay.dx
+    p_inf = float(np.mean(f["p"][inlet])) if np.any(inlet) else 0.0
+    f["cp"] = (f["p"] - p_inf) / (0.5 * case.U**2)
+    return float(attrs["t"]), f, lay
+
+
+def vorticity_grid(cfg, fluid, lay, window):
+    """The particle curl on a grid of spacing Δx/2 over ``window``, interpolated with
+    the run's kernel (:func:`~sphvortex.sph.interpolation.kernel_interpolate`).
+
+    Returns the grid's x and y (cell centres) and the ``(ny, nx)`` values, NaN
+    inside the body.
+    """
+    from ..sph.interpolation import kernel_interpolate
+
+    (x0, x1), (y0, y1) = window
+    kernel, h = lay.kernel_and_h(cfg["scheme"], cfg["h_over_dx"])
+    step = 0.5 * lay.dx
+    gx, gy = np.arange(x0, x1 + 0.5 * step, step), np.arange(y0, y1 + 0.5 * step, step)
+    X, Y = np.meshgrid(gx, gy)
+    pts = np.column_stack([X.ravel(), Y.ravel()])
+    vol = fluid["m"] / fluid["rho"]
+    om = kernel_interpolate(pts, fluid["x"], vol, {"w": fluid["vorticity"]}, kernel, h)["w"]
+    return gx, gy, om.reshape(X.shape)
+
+
+def streak_particles(cfg, fluid) -> np.ndarray:
+    """Indices of the oldest ``streak_fraction`` of the SPH particles by creation id."""
+    k = max(int(cfg["streak_fraction"] * len(fluid["id"])), 1)
+    return np.argsort(fluid["id"], kind="stable")[:k]
+
+
+def wake_rows(case, run) -> list[dict]:
+    r"""Separation angles and recirculation length of every SPH snapshot of ``case``'s run.
+
+    SPH: wall vorticity fitted to the velocity profile of the first three
+    particle rows (:func:`~sphvortex.cases.sph_cylinder.wall_shear`), axis
+    velocity = mean of the particles within :math:`\Delta x` of the axis.
+    """
+    from ..vortex import fields
+
+    rows = []
+    for path in run.snapshots():
+        t, f, lay = snapshot_fields(case, run, path)
+        if "vorticity" not in f:
+            continue
+        polar, om = wall_shear(f["x"], f["u"], 0.5 * case.D, lay.dx)
+        ok = np.isfinite(om)
+        up, lo = fields.separation_angles(polar[ok], om[ok])
+        s = case.axis[case.axis < lay.x1 - lay.dx]
+        u = axis_profile(f["x"], f["u"], s, lay.dx)
+        lr = fields.recirculation_length(s, u, 0.5 * case.D) if np.all(np.isfinite(u)) else math.nan
+        rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
+    return rows
+
+
+def plot_wake(case, run):
+    """``wake.png`` of an SPH run of ``case``: vorticity of the particles, the streakline
+    (oldest ids, the paper's Figure 1), Cp(θ) and wall vorticity at the last snapshot;
+    writes ``wake.csv``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    snaps = run.snapshots()
+    if not snaps:
+        return []
+    case.wake(run)
+    t, f, lay = snapshot_fields(case, run, snaps[-1])
+    if "vorticity" not in f:
+        return []
+    cfg = case.config_of(run)
+    (x0, x1), (y0, y1) = case.plot_window
+    x0, x1, y0, y1 = max(x0, lay.x0), min(x1, lay.x1), max(y0, lay.y0), min(y1, lay.y1)
+    fig = plt.figure(figsize=(15, 7.6))
+    grid = fig.add_gridspec(2, 3, width_ratios=[2.6, 1, 1])
+    ax = fig.add_subplot(grid[0, :])
+    gx, gy, om = vorticity_grid(cfg, f, lay, ((x0, x1), (y0, y1)))
+    lim = max(float(np.nanpercentile(np.abs(om), 99.5)), 1e-12) if np.any(np.isfinite(om)) else 1
+    mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
+    ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * case.D, color="0.4"))
+    field_colorbar(fig, ax, mesh, "ω [U/D]")
+    ax.set_title(f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (kernel interpolation)")
+    ax = fig.add_subplot(grid[1, 0])
+    old = streak_particles(cfg, f)
+    k = len(old)
+    ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.6)
+    ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * case.D, color="0.4"))
+    ax.set_xlim(lay.x0, lay.x1)
+    ax.set_ylim(lay.y0, lay.y1)
+    ax.set_aspect("equal")
+    ax.set_title(f"the {k} oldest particles (by creation id)")
+    ax.set_xlabel("x/D")
+    ax.set_ylabel("y/D")
+    curves = (
+        (wall_profile(f["x"], f["cp"], 0.5 * case.D, lay.dx), fig.add_subplot(grid[1, 1]),
+         "Cp(θ), first particle layer", "$C_p$"),
+        (wall_shear(f["x"], f["u"], 0.5 * case.D, lay.dx), fig.add_subplot(grid[1, 2]),
+         "wall vorticity, fitted to 3 rows", "$ω_w$ [U/D]"),
+    )  # fmt: skip
+    for (polar, v), ax, title, ylabel in curves:
+        # from the front stagnation point (θ = 0 at x < 0), as the VM plot
+        th = np.degrees(np.mod(polar + np.pi, 2.0 * np.pi))
+        o = np.argsort(th)
+        ax.plot(th[o], v[o])
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.set_xlabel("θ from the front [deg]")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+    fig.tight_layout()
+    out = run.plots / "wake.png"
+    save_figure(fig, out)
+    plt.close(fig)
+    return [out]

@@ -985,144 +985,44 @@ class Cylinder(CylinderFlow):
         return out
 
     # ---- SPH post-processing ----------------------------------------------------------
-    def _sph_fields(self, run, path):
-        """``(t, fluid arrays, layout)`` of an SPH snapshot, with Cp from the inflow pressure."""
-        cfg = self.config_of(run)
-        lay = self.sph_layout(cfg)
-        attrs, groups = run.read(path)
-        f = {k: np.asarray(v) for k, v in groups["fluid"].items()}
-        # the upstream static pressure: the fluid's first two columns behind the inflow
-        inlet = f["x"][:, 0] < lay.x0 + 2.0 * lay.dx
-        p_inf = float(np.mean(f["p"][inlet])) if np.any(inlet) else 0.0
-        f["cp"] = (f["p"] - p_inf) / (0.5 * self.U**2)
-        return float(attrs["t"]), f, lay
+    def sph_snapshot(self, run, path):
+        """``(t, fluid arrays, layout)`` of an SPH snapshot, with Cp from the inflow pressure
+        (:func:`~sphvortex.cases.sph_cylinder.snapshot_fields`)."""
+        from .sph_cylinder import snapshot_fields
+
+        return snapshot_fields(self, run, path)
 
     @staticmethod
     def sph_vorticity_grid(cfg, fluid, lay, window):
-        """The particle curl on a grid of spacing Δx/2 over ``window``, interpolated with
-        the run's kernel (:func:`~sphvortex.sph.interpolation.kernel_interpolate`).
+        """:func:`~sphvortex.cases.sph_cylinder.vorticity_grid`."""
+        from .sph_cylinder import vorticity_grid
 
-        Returns the grid's x and y (cell centres) and the ``(ny, nx)`` values, NaN
-        inside the body.
-        """
-        from ..sph.interpolation import kernel_interpolate
-
-        (x0, x1), (y0, y1) = window
-        kernel, h = lay.kernel_and_h(cfg["scheme"], cfg["h_over_dx"])
-        step = 0.5 * lay.dx
-        gx, gy = np.arange(x0, x1 + 0.5 * step, step), np.arange(y0, y1 + 0.5 * step, step)
-        X, Y = np.meshgrid(gx, gy)
-        pts = np.column_stack([X.ravel(), Y.ravel()])
-        vol = fluid["m"] / fluid["rho"]
-        om = kernel_interpolate(pts, fluid["x"], vol, {"w": fluid["vorticity"]}, kernel, h)["w"]
-        return gx, gy, om.reshape(X.shape)
+        return vorticity_grid(cfg, fluid, lay, window)
 
     @staticmethod
     def streak_particles(cfg, fluid) -> np.ndarray:
-        """Indices of the oldest ``streak_fraction`` of the SPH particles by creation id."""
-        k = max(int(cfg["streak_fraction"] * len(fluid["id"])), 1)
-        return np.argsort(fluid["id"], kind="stable")[:k]
+        """:func:`~sphvortex.cases.sph_cylinder.streak_particles`."""
+        from .sph_cylinder import streak_particles
+
+        return streak_particles(cfg, fluid)
 
     def _wake_rows(self, run) -> list[dict]:
-        r"""As :meth:`CylinderFlow._wake_rows`; for SPH from the particles at the wall and axis.
-
-        SPH: wall vorticity fitted to the velocity profile of the first three
-        particle rows (:func:`~sphvortex.cases.sph_cylinder.wall_shear`), axis
-        velocity = mean of the particles within :math:`\Delta x` of the axis.
-        """
+        """As :meth:`CylinderFlow._wake_rows`; SPH's from the particles
+        (:func:`~sphvortex.cases.sph_cylinder.wake_rows`)."""
         if self.config_of(run)["method"] != "sph":
             return super()._wake_rows(run)
-        from ..vortex import fields
-        from .sph_cylinder import axis_profile, wall_shear
+        from .sph_cylinder import wake_rows
 
-        rows = []
-        for path in run.snapshots():
-            t, f, lay = self._sph_fields(run, path)
-            if "vorticity" not in f:
-                continue
-            polar, om = wall_shear(f["x"], f["u"], 0.5 * self.D, lay.dx)
-            ok = np.isfinite(om)
-            up, lo = fields.separation_angles(polar[ok], om[ok])
-            s = self.axis[self.axis < lay.x1 - lay.dx]
-            u = axis_profile(f["x"], f["u"], s, lay.dx)
-            lr = (
-                fields.recirculation_length(s, u, 0.5 * self.D)
-                if np.all(np.isfinite(u))
-                else math.nan
-            )
-            rows.append({"t": t, "separation_upper": up, "separation_lower": lo, "lr": lr})
-        return rows
+        return wake_rows(self, run)
 
     def plot(self, run):
-        """vm: as :meth:`CylinderFlow.plot`; sph: ``wake.png`` (:meth:`plot_sph`) and forces."""
+        """vm: as :meth:`CylinderFlow.plot`; sph: ``wake.png``
+        (:func:`~sphvortex.cases.sph_cylinder.plot_wake`) and forces."""
         if self.config_of(run)["method"] != "sph":
             return super().plot(run)
-        return self.plot_sph(run) + self.plot_forces(run)
+        from .sph_cylinder import plot_wake
 
-    def plot_sph(self, run):
-        """Vorticity of the particles, the streakline (oldest ids, the paper's Figure 1),
-        Cp(θ) and wall vorticity at the last snapshot; writes ``wake.csv``."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        from .sph_cylinder import wall_profile, wall_shear
-
-        snaps = run.snapshots()
-        if not snaps:
-            return []
-        self.wake(run)
-        t, f, lay = self._sph_fields(run, snaps[-1])
-        if "vorticity" not in f:
-            return []
-        cfg = self.config_of(run)
-        (x0, x1), (y0, y1) = self.plot_window
-        x0, x1, y0, y1 = max(x0, lay.x0), min(x1, lay.x1), max(y0, lay.y0), min(y1, lay.y1)
-        fig = plt.figure(figsize=(15, 7.6))
-        grid = fig.add_gridspec(2, 3, width_ratios=[2.6, 1, 1])
-        ax = fig.add_subplot(grid[0, :])
-        gx, gy, om = self.sph_vorticity_grid(cfg, f, lay, ((x0, x1), (y0, y1)))
-        lim = (
-            max(float(np.nanpercentile(np.abs(om), 99.5)), 1e-12) if np.any(np.isfinite(om)) else 1
-        )
-        mesh = ax.pcolormesh(gx, gy, om, cmap="RdBu_r", vmin=-lim, vmax=lim, shading="auto")
-        ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
-        field_colorbar(fig, ax, mesh, "ω [U/D]")
-        ax.set_title(
-            f"SPH vorticity, t = {t:.4g} D/U, {len(f['x'])} particles (kernel interpolation)"
-        )
-        ax = fig.add_subplot(grid[1, 0])
-        old = self.streak_particles(cfg, f)
-        k = len(old)
-        ax.plot(f["x"][old, 0], f["x"][old, 1], "k.", ms=0.6)
-        ax.add_patch(plt.Circle((0.0, 0.0), 0.5 * self.D, color="0.4"))
-        ax.set_xlim(lay.x0, lay.x1)
-        ax.set_ylim(lay.y0, lay.y1)
-        ax.set_aspect("equal")
-        ax.set_title(f"the {k} oldest particles (by creation id)")
-        ax.set_xlabel("x/D")
-        ax.set_ylabel("y/D")
-        curves = (
-            (wall_profile(f["x"], f["cp"], 0.5 * self.D, lay.dx), fig.add_subplot(grid[1, 1]),
-             "Cp(θ), first particle layer", "$C_p$"),
-            (wall_shear(f["x"], f["u"], 0.5 * self.D, lay.dx), fig.add_subplot(grid[1, 2]),
-             "wall vorticity, fitted to 3 rows", "$ω_w$ [U/D]"),
-        )  # fmt: skip
-        for (polar, v), ax, title, ylabel in curves:
-            # from the front stagnation point (θ = 0 at x < 0), as the VM plot
-            th = np.degrees(np.mod(polar + np.pi, 2.0 * np.pi))
-            o = np.argsort(th)
-            ax.plot(th[o], v[o])
-            ax.axhline(0.0, color="k", lw=0.5)
-            ax.set_xlabel("θ from the front [deg]")
-            ax.set_ylabel(ylabel)
-            ax.set_title(title)
-        fig.tight_layout()
-        out = run.plots / "wake.png"
-        save_figure(fig, out)
-        plt.close(fig)
-        return [out]
+        return plot_wake(self, run) + self.plot_forces(run)
 
     #: Reynolds numbers with published steady values (``cylinder_2d_re40_steady.csv``)
     steady_tables = (40.0,)

@@ -200,7 +200,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
         if not snaps:
             continue
         if cfg["method"] == "sph":
-            t, f, lay = case._sph_fields(run, snaps[-1])
+            t, f, lay = case.sph_snapshot(run, snaps[-1])
             if "vorticity" not in f:
                 continue
             win = ((window[0][0], min(window[0][1], lay.x1)), window[1])
@@ -266,7 +266,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
         snaps = run.snapshots()
         if cfg["method"] != "sph" or not snaps:
             continue
-        t, f, lay = case._sph_fields(run, snaps[-1])
+        t, f, lay = case.sph_snapshot(run, snaps[-1])
         old = case.streak_particles(cfg, f)
         k = len(old)
         fig, ax = plt.subplots(figsize=(12, 12 * (lay.y1 - lay.y0) / (lay.x1 - lay.x0) + 0.8))
