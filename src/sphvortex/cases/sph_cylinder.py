@@ -64,14 +64,18 @@ __all__ = [
     "PACK_WIDTH",
     "SPHCylinderLayout",
     "axis_profile",
+    "build_model",
     "plot_wake",
     "ramp_speed",
+    "scheme_options",
     "snapshot_fields",
+    "spin_of",
     "spin_pulse",
     "streak_particles",
     "vorticity_grid",
     "wake_rows",
     "wall_profile",
+    "wall_quality_figures",
     "wall_shear",
 ]
 
@@ -295,6 +299,42 @@ def axis_profile(x, u, s, dx):
     if np.count_nonzero(ok) < 2:
         return np.full_like(s, np.nan)
     return np.interp(s, mid[ok], su[ok] / c[ok])
+
+
+# ---- the cylinder case's SPH model ---------------------------------------------------------
+def scheme_options(cfg) -> dict:
+    """The scheme parameters given on the command line, and only those: a scheme
+    without δ-SPH diffusion or shifting refuses them by name."""
+    out = {"shift_correction": True} if cfg["shift_correction"] else {}
+    out.update({k: cfg[k] for k in ("h_over_dx", "delta", "shift_max") if cfg[k] is not None})
+    return out
+
+
+def spin_of(case, cfg):
+    """The spin pulse ``(Ω0 [1/time], t0, τ)`` of ``--sph-kick`` [U/R], or None without one."""
+    if cfg["sph_kick"] == 0.0:
+        return None
+    return (cfg["sph_kick"] * case.U / (0.5 * case.D), cfg["kick_start"], cfg["kick_duration"])
+
+
+def build_model(case, cfg):
+    """The SPH model of the ``cylinder`` case ``case`` for the configuration ``cfg``."""
+    return case.sph_layout(cfg).model(
+        cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
+        cfg["p0"], acoustics=cfg["acoustics"], ghosts=cfg["ghosts"], fluid=cfg["fluid"],
+        lattice=cfg["lattice"], spin=spin_of(case, cfg), **scheme_options(cfg),
+    )  # fmt: skip
+
+
+def wall_quality_figures(case, run) -> list:
+    """Wall-quality figures of the cylinder's ghosts and packed fluid (t = 0 snapshot)."""
+    from .wall_quality import circle_layer_area, wall_figures
+
+    R = 0.5 * case.D
+    lay = case.sph_layout(case.config_of(run))
+    return wall_figures(
+        run, Circle([0.0, 0.0], R), BODY_WALL, lay.dx, layer_area=circle_layer_area(R)
+    )
 
 
 # ---- post-processing of a run: the particles at the wall, on the axis, in the wake ----

@@ -38,7 +38,6 @@ import math
 import numpy as np
 
 from ..config import Param
-from ..core.geometry import Circle
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
 from ..io.atomic import save_figure
@@ -893,19 +892,12 @@ class Cylinder(CylinderFlow):
             )  # fmt: skip
 
     def sph_layout(self, cfg):
+        """The SPH channel of ``cfg`` (:class:`~sphvortex.cases.sph_cylinder.SPHCylinderLayout`)."""
         from .sph_cylinder import SPHCylinderLayout
 
         return SPHCylinderLayout(
             self.D, self.U, self.resolution(cfg), cfg["upstream"], cfg["downstream"], cfg["width"]
         )
-
-    @staticmethod
-    def _sph_numerics(cfg) -> dict:
-        """The scheme parameters given on the command line, and only those: a scheme
-        without δ-SPH diffusion or shifting refuses them by name."""
-        out = {"shift_correction": True} if cfg["shift_correction"] else {}
-        out.update({k: cfg[k] for k in ("h_over_dx", "delta", "shift_max") if cfg[k] is not None})
-        return out
 
     def settings(self, cfg: dict) -> dict:
         """The symmetry-breaking pulse of the run (none, the VM's or SPH's)."""
@@ -924,20 +916,11 @@ class Cylinder(CylinderFlow):
             )
         }
 
-    def _sph_spin(self, cfg):
-        """The SPH spin pulse ``(Ω0 [1/time], t0, τ)``, or None without one."""
-        if cfg["sph_kick"] == 0.0:
-            return None
-        return (cfg["sph_kick"] * self.U / (0.5 * self.D), cfg["kick_start"], cfg["kick_duration"])
-
     def build(self, cfg):
         if cfg["method"] == "sph":
-            return self.sph_layout(cfg).model(
-                cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
-                cfg["p0"], acoustics=cfg["acoustics"], ghosts=cfg["ghosts"], fluid=cfg["fluid"],
-                lattice=cfg["lattice"], spin=self._sph_spin(cfg),
-                **self._sph_numerics(cfg),
-            )  # fmt: skip
+            from .sph_cylinder import build_model
+
+            return build_model(self, cfg)
         rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
         return self.build_vm(
             cfg,
@@ -1185,16 +1168,10 @@ class Cylinder(CylinderFlow):
         return out
 
     def _sph_wall_figures(self, run) -> list[Figure]:
-        """Wall-quality figures of the cylinder's ghosts and packed fluid (t = 0 snapshot)."""
-        from .sph_cylinder import BODY_WALL
-        from .wall_quality import circle_layer_area, wall_figures
+        """:func:`~sphvortex.cases.sph_cylinder.wall_quality_figures`."""
+        from .sph_cylinder import wall_quality_figures
 
-        R = 0.5 * self.D
-        lay = self.sph_layout(self.config_of(run))
-        return wall_figures(
-            run, Circle([0.0, 0.0], R), BODY_WALL, lay.dx,
-            layer_area=circle_layer_area(R),
-        )  # fmt: skip
+        return wall_quality_figures(self, run)
 
 
 # ---- two cylinders ----------------------------------------------------------------------
