@@ -452,17 +452,16 @@ class BodyFlow(Case):
         )
         try:
             # the options of the vortex-method cases (grid spacing, band spacing ...) exactly
-            # as the cylinder takes them; the moment is a subclass of the same scheme
-            base = _vm_model(cfg, **kw)
+            # as the cylinder takes them, built as the subclass with the moment
+            model = _vm_model(
+                cfg, cls=MomentVortexMethod, moment_point=tuple(geo.moment_point), **kw
+            )
         except ConfigError as exc:
             if exc.parameter != "panels":
                 raise
             # a body-fitted band reaches another body: the user's knob is the layout or dt
             msg = str(exc).split(": ", 1)[-1]
             raise ConfigError("body", f"{msg} (move the bodies apart or lower --dt)") from None
-        model = MomentVortexMethod(
-            cfg["integrator"], **base.params, moment_point=tuple(geo.moment_point)
-        )
         grid = getattr(model.diffusion, "body_grid", None)
         for b, B in enumerate(model.bodies if grid is not None else ()):
             try:

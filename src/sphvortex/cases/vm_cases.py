@@ -126,7 +126,10 @@ def _vm_params(
     )
 
 
-def _vm_model(cfg: dict, **kw):
+def _vm_model(cfg: dict, cls=None, **kw):
+    """The vortex method of a case's configuration; ``cls`` a subclass of
+    :class:`~sphvortex.vortex.scheme.VortexMethod` to build instead (its own
+    parameters in ``kw``)."""
     from ..vortex.scheme import VortexMethod
 
     opts = {}
@@ -151,7 +154,7 @@ def _vm_model(cfg: dict, **kw):
             opts["dn"] = opts["ds"] = d
     elif cfg.get("grid_h") is not None:
         raise ConfigError("grid_h", f"applies to lamb-oseen-grid only, not {cfg['diffusion']}")
-    return VortexMethod(
+    return (cls or VortexMethod)(
         cfg["integrator"],
         dt=cfg["dt"],
         core=cfg["core"],
