@@ -289,3 +289,16 @@ def test_cylinder_steady_figures_at_re40(monkeypatch):
     )
     short = _steady(monkeypatch, t[:150], np.full(150, 1.51))
     assert short["cd_steady"].kind == "unchecked" and "too short" in short["cd_steady"].reason
+
+
+def test_a_lift_ripple_without_shedding_has_no_strouhal_number(tmp_path, monkeypatch):
+    # before the wake sheds, a small ripple of the lift (SPH's start-up sound) has "periods"
+    # too: fewer than MIN_SATURATED_PERIODS saturated ones give no value, not its frequency
+    run = sv.run("cylinder", tmp_path / "r", re=140.0, resolution=32, dt=0.1, tf=0.3)
+    t = np.linspace(0.0, 10.0, 2001)
+    ripple = 0.02 * np.sin(2.0 * np.pi * 3.2 * t) * (1.0 + 0.5 * np.sin(7.0 * t))
+    fake = {"step": np.arange(t.size), "t": t, "cl": ripple, "cd": np.full_like(t, 1.1)}
+    monkeypatch.setattr(type(run), "diagnostics", lambda self: fake)
+    figs = {f.name: f for f in Cylinder().summary(run)}
+    assert figs["strouhal"].kind == "unchecked" and "saturated" in figs["strouhal"].reason
+    assert math.isnan(figs["strouhal"].value) and math.isnan(figs["cd_mean"].value)

@@ -1149,6 +1149,10 @@ class Cylinder(CylinderFlow):
                     f"{100 * SATURATION_TOLERANCE:g} % of the last one's), {need} needed: "
                     "the wake is not yet periodic, run longer"
                 )
+            if n_sat < MIN_SATURATED_PERIODS:
+                # no periodic shedding at all (the start-up's acoustic ripple of a symmetric
+                # wake has "periods" too): no value rather than the ripple's frequency
+                st = cd = cl = cd_gauge = math.nan
         except ConfigError as exc:
             st = cd = cl = cd_gauge = math.nan
             why = str(exc).split(": ", 1)[-1]
