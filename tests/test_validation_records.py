@@ -126,6 +126,42 @@ def test_a_changed_source_makes_a_record_stale():
     assert records.staleness(entry, {"git_sha": head, "dirty_sources": ["a.py"]}) is not None
 
 
+def test_a_result_preserving_commit_leaves_records_fresh(tmp_path):
+    """Only commits not listed as result-preserving (and uncommitted edits) make a record stale."""
+
+    def git(*args):
+        return subprocess.run(
+            ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t", *args],
+            capture_output=True, text=True, check=True,
+        ).stdout.strip()  # fmt: skip
+
+    def commit(text, msg):
+        (tmp_path / "src" / "a.py").write_text(text)
+        git("add", "-A")
+        git("commit", "-q", "-m", msg)
+        return git("rev-parse", "HEAD")
+
+    git("init", "-q")
+    (tmp_path / "src").mkdir()
+    made = commit("x = 1\n", "record made here")
+    entry = records.Entry("e", "vlasov", "g", ["src"], {})
+    moved = commit("x = 1  # moved\n", "restructuring")
+    assert records.changed_sources(entry, made, tmp_path, {moved}) == []
+    assert records.changed_sources(entry, made, tmp_path, set()) == ["src/a.py"]
+    later = commit("x = 2\n", "a change")
+    assert records.changed_sources(entry, made, tmp_path, {moved}) == ["src/a.py"]
+    assert records.changed_sources(entry, later, tmp_path, set()) == []
+    (tmp_path / "src" / "a.py").write_text("x = 3\n")
+    assert records.changed_sources(entry, later, tmp_path, set()) == ["src/a.py"]
+
+
+def test_each_result_preserving_commit_names_its_check():
+    listed = records.result_preserving()
+    text = records.PRESERVING.read_text() if records.PRESERVING.exists() else ""
+    assert all(len(sha) == 40 for sha in listed)
+    assert text.count("[[commit]]") == len(listed)
+
+
 def test_docs_tables_are_the_records():
     """docs/validation.md's generated sections are what the records hold (no drift)."""
     docs = ROOT / "docs" / "validation.md"

@@ -153,19 +153,48 @@ def current_record(entry: Entry) -> dict | None:
     return json.loads(recs[-1].read_text()) if recs else None
 
 
-def _git(*args) -> str:
+#: commits shown to change no result (``benchmarks/check_results_unchanged.py``)
+PRESERVING = ROOT / "validation" / "result_preserving.toml"
+
+
+def _git(*args, root: Path = ROOT) -> str:
     return subprocess.run(
-        ["git", "-C", str(ROOT), *args], capture_output=True, text=True, check=True
+        ["git", "-C", str(root), *args], capture_output=True, text=True, check=True
     ).stdout
 
 
-def changed_sources(entry: Entry, sha: str) -> list[str]:
-    """Files of the entry's globs that differ between commit ``sha`` and the working tree."""
+def result_preserving(path: Path = PRESERVING) -> set[str]:
+    """The commits listed in ``path`` as changing code but no result (full SHAs)."""
+    if not path.exists():
+        return set()
+    listed = tomllib.loads(path.read_text()).get("commit", [])
+    for c in listed:
+        if not (c.get("check") and c.get("result")):
+            raise ValueError(f"{path.name}: commit {c.get('sha')} needs the check and its result")
+    return {c["sha"] for c in listed}
+
+
+def changed_sources(
+    entry: Entry, sha: str, root: Path = ROOT, preserving: set[str] | None = None
+) -> list[str]:
+    """Files of the entry's globs changed since commit ``sha``, in a commit or uncommitted.
+
+    A commit listed in ``validation/result_preserving.toml`` (a restructuring
+    whose results were compared bit for bit before and after it) changes no
+    record: the files it alone touched do not count.
+    """
+    preserving = result_preserving() if preserving is None else preserving
     try:
-        out = _git("diff", "--name-only", sha, "--", *entry.sources)
+        commits = _git("rev-list", f"{sha}..HEAD", "--", *entry.sources, root=root).split()
+        files = set(_git("diff", "--name-only", "HEAD", "--", *entry.sources, root=root).split())
+        for c in commits:
+            if c not in preserving:
+                out = _git("diff-tree", "--no-commit-id", "--name-only", "-r", c,
+                           "--", *entry.sources, root=root)  # fmt: skip
+                files |= set(out.split())
     except subprocess.CalledProcessError as exc:
         return [f"(cannot compare with {sha}: {exc.stderr.strip()})"]
-    return [line for line in out.splitlines() if line]
+    return sorted(files)
 
 
 def staleness(entry: Entry, record: dict) -> str | None:

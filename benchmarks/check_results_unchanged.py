@@ -1,0 +1,233 @@
+"""Do two checkouts of sphvortex give the same results, bit for bit?
+
+A restructuring (moving code between modules, merging copies) must not change
+one result. This script runs a fixed set of cases at CI size with the checkout
+it is pointed at, on 1 and 2 threads and, where the scheme distributes, on 2
+MPI ranks, and keeps what they wrote; a second call compares two such records:
+diagnostics.csv byte for byte, every dataset of every snapshot and checkpoint
+bit for bit (datasets, not files: the files carry a version attribute), and the
+values of summary.json's figures.
+
+Usage
+-----
+Record with the checkout before the change and with the one after, then compare::
+
+    git worktree add /tmp/before BASE_COMMIT
+    python benchmarks/check_results_unchanged.py record /tmp/rec-before --src /tmp/before/src
+    python benchmarks/check_results_unchanged.py record /tmp/rec-after
+    python benchmarks/check_results_unchanged.py compare /tmp/rec-before /tmp/rec-after
+
+``--src`` is put first on ``PYTHONPATH``, so the installed package's compiled
+extensions and dependencies are used with that checkout's Python sources.
+Recording takes about 10 minutes on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+STEPS = "8"
+
+#: case label -> command-line arguments (CI size: the smoke tests' settings)
+CASES: dict[str, list[str]] = {
+    "taylor-green": ["taylor-green", "--nx", "16"],
+    "dam-break": ["dam-break", "--nx", "8"],
+    "cylinder-vm": ["cylinder", "--resolution", "48", "--re", "100", "--dt", "0.05"],
+    "cylinder-sph": [
+        "cylinder",
+        "--method",
+        "sph",
+        "--resolution",
+        "8",
+        "--upstream",
+        "2",
+        "--downstream",
+        "3",
+        "--width",
+        "4",
+    ],
+    "cylinder-pair": ["cylinder-pair", "--resolution", "32", "--re", "100", "--dt", "0.05"],
+    "impulsive-cylinder": [
+        "impulsive-cylinder",
+        "--resolution",
+        "64",
+        "--re",
+        "100",
+        "--dt",
+        "0.02",
+    ],
+    "meanfield-convergence": [
+        "meanfield-convergence",
+        "--seeds",
+        "2",
+        "--n-levels",
+        "2",
+        "--lattice-levels",
+        "2",
+        "--n-ref",
+        "256",
+    ],
+    "vlasov": ["vlasov", "--n", "50"],
+    "disk-vortex": ["disk-vortex"],
+    "rankine-patch": ["rankine-patch", "--n", "60"],
+    "sph-euler-1d": ["sph-euler-1d", "--n", "100", "--eps", "0.05"],
+    "body-vm": ["body", "--resolution", "64", "--re", "200", "--dt", "0.05"],
+    "spin-up": ["spin-up"],
+}
+
+#: layout label -> (ranks, threads per rank)
+LAYOUTS = {"threads1": (1, 1), "threads2": (1, 2), "ranks2": (2, 1)}
+
+
+def _mpiexec() -> str | None:
+    local = Path(sys.executable).parent / "mpiexec"
+    return str(local) if local.exists() else shutil.which("mpiexec")
+
+
+def record(out: Path, src: Path | None) -> int:
+    """Run every case in every layout into ``out/LAYOUT/CASE``."""
+    env = dict(os.environ)
+    if src is not None:
+        env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(src), env.get("PYTHONPATH")]))
+    out.mkdir(parents=True, exist_ok=False)
+    refused = {}
+    for layout, (ranks, threads) in LAYOUTS.items():
+        for label, args in CASES.items():
+            d = out / layout / label
+            d.parent.mkdir(parents=True, exist_ok=True)
+            cmd = [sys.executable, "-m", "sphvortex", "run", *args, "--max-steps", STEPS,
+                   "--threads", str(threads), "--no-progress", "-q", "-d", str(d)]  # fmt: skip
+            if ranks > 1:
+                mpiexec = _mpiexec()
+                if mpiexec is None:
+                    print("no mpiexec: the rank layouts are left out", file=sys.stderr)
+                    break
+                cmd = [mpiexec, "-n", str(ranks), *cmd]
+            t0 = time.perf_counter()
+            r = subprocess.run(cmd, capture_output=True, text=True, env=env)
+            wall = time.perf_counter() - t0
+            if r.returncode == 2 and "runs on one rank only" in r.stderr:
+                refused[f"{layout}/{label}"] = r.stderr.strip().splitlines()[-1]
+                shutil.rmtree(d, ignore_errors=True)
+                print(f"{layout:9s} {label:22s} refused: one rank only")
+                continue
+            if r.returncode != 0:
+                print(r.stderr, file=sys.stderr)
+                raise SystemExit(f"{layout}/{label} failed (exit {r.returncode})")
+            print(f"{layout:9s} {label:22s} {wall:6.1f} s")
+    (out / "refused.json").write_text(json.dumps(refused, indent=1))
+    return 0
+
+
+def _datasets(path: Path) -> dict:
+    out: dict = {}
+
+    def walk(g, pre=""):
+        for k, v in g.items():
+            if isinstance(v, h5py.Dataset):
+                out[pre + k] = (v[()], v.is_virtual)
+            else:
+                walk(v, pre + k + "/")
+
+    with h5py.File(path, "r") as f:
+        walk(f)
+    return out
+
+
+def _row_order(ds: dict, name: str) -> np.ndarray | None:
+    group = name.rpartition("/")[0]
+    for k in ("id", "index"):
+        if f"{group}/{k}" in ds:
+            return np.argsort(ds[f"{group}/{k}"][0], kind="stable")
+    return None
+
+
+def _same_file(a: Path, b: Path) -> list[str]:
+    """Datasets that differ; rows split between ranks (virtual) are matched by id."""
+    da, db = _datasets(a), _datasets(b)
+    if da.keys() != db.keys():
+        return [f"dataset names differ: {sorted(da.keys() ^ db.keys())}"]
+    bad = []
+    for k, (va, virtual) in da.items():
+        vb = db[k][0]
+        if virtual:
+            oa, ob = _row_order(da, k), _row_order(db, k)
+            if oa is not None and ob is not None:
+                va, vb = va[oa], vb[ob]
+        va, vb = np.asarray(va), np.asarray(vb)
+        nan = va.dtype.kind in "fc"
+        if va.shape != vb.shape or not np.array_equal(va, vb, equal_nan=nan):
+            bad.append(k)
+    return bad
+
+
+def _figures(run: Path) -> dict:
+    p = run / "summary.json"
+    if not p.exists():
+        return {}
+    return {f["name"]: f.get("value") for f in json.loads(p.read_text())["figures"]}
+
+
+def compare(a: Path, b: Path) -> int:
+    """Print every difference between two records; exit status 1 if there is one."""
+    runs = sorted(p.relative_to(a) for p in a.glob("*/*") if p.is_dir())
+    others = sorted(p.relative_to(b) for p in b.glob("*/*") if p.is_dir())
+    problems = []
+    if runs != others:
+        problems.append(f"different runs: {sorted(set(map(str, runs)) ^ set(map(str, others)))}")
+    n_files = 0
+    for rel in runs:
+        ra, rb = a / rel, b / rel
+        if not rb.is_dir():
+            continue
+        if (ra / "diagnostics.csv").read_bytes() != (rb / "diagnostics.csv").read_bytes():
+            problems.append(f"{rel}: diagnostics.csv differs")
+        for kind in ("snapshots", "checkpoints"):
+            names = sorted(p.name for p in (ra / kind).glob("*.h5"))
+            if names != sorted(p.name for p in (rb / kind).glob("*.h5")):
+                problems.append(f"{rel}/{kind}: different files")
+                continue
+            for name in names:
+                n_files += 1
+                bad = _same_file(ra / kind / name, rb / kind / name)
+                if bad:
+                    problems.append(f"{rel}/{kind}/{name}: {', '.join(bad[:5])}")
+        fa, fb = _figures(ra), _figures(rb)
+        if json.dumps(fa, sort_keys=True) != json.dumps(fb, sort_keys=True):
+            diff = [k for k in fa.keys() | fb.keys() if fa.get(k) != fb.get(k)]
+            problems.append(f"{rel}: summary figures differ: {sorted(diff)[:5]}")
+    for p in problems:
+        print(p)
+    print(f"{len(runs)} runs, {n_files} HDF5 files compared: "
+          f"{'identical' if not problems else f'{len(problems)} differences'}")  # fmt: skip
+    return 1 if problems else 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = ap.add_subparsers(dest="verb", required=True)
+    r = sub.add_parser("record", help="run the cases with one checkout")
+    r.add_argument("out", type=Path, help="new directory for the record")
+    r.add_argument("--src", type=Path, help="the checkout's src/ (default: the installed one)")
+    c = sub.add_parser("compare", help="compare two records")
+    c.add_argument("a", type=Path)
+    c.add_argument("b", type=Path)
+    args = ap.parse_args(argv)
+    if args.verb == "record":
+        return record(args.out, args.src)
+    return compare(args.a, args.b)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
