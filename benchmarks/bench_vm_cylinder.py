@@ -57,7 +57,7 @@ os.environ.setdefault("NUMBA_NUM_THREADS", _threads_from_argv())
 
 import numpy as np  # noqa: E402
 
-from sphvortex.cases.vm_cases import Cylinder  # noqa: E402
+from sphvortex.cases.cylinder import Cylinder  # noqa: E402
 from sphvortex.config import resolve  # noqa: E402
 
 COLUMNS = ("bie", "velocity", "diffusion", "loads")

@@ -9,8 +9,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
+from sphvortex.io.figures import field_colorbar, fixed_scale_if_roundoff
 from sphvortex.post import figcheck
-from sphvortex.post.plots import field_colorbar, fixed_scale_if_roundoff
 
 
 def _field(ax):

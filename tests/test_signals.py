@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sphvortex import ConfigError
-from sphvortex.post.signals import shedding, upward_crossings
+from sphvortex.core.signals import shedding, upward_crossings
 
 
 def _wake(t, f=0.182, amp=0.35, cd0=1.33, transient=20.0):

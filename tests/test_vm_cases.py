@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import sphvortex as sv
-from sphvortex.cases.vm_cases import Cylinder, ImpulsiveCylinder
+from sphvortex.cases.cylinder import Cylinder, ImpulsiveCylinder
 from sphvortex.config import resolve
 
 

@@ -7,10 +7,9 @@ SPH versus vortex methods", MEMOCS 2 (2014).
 The public surface is this module: ``import sphvortex as sv``.
 """
 
-__version__ = "0.1.0"
-
 # first, before numpy loads its BLAS (see the module)
 from . import _blas_threads  # noqa: F401
+from ._version import __version__
 from .api import run
 from .cases import Case, Figure, cases
 from .config import Param, resolve

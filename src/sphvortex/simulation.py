@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import tomli_w
 
-from . import __version__
+from ._version import __version__
 from .core.schedules import AnyOf, EveryNSteps, EveryTime, EveryWall, Never, Schedule
 from .errors import ConfigError, SimulationError, first_line
 from .io import runinfo

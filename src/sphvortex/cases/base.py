@@ -26,6 +26,46 @@ KINDS = (CHECKED, SELF_CHECK, UNCHECKED)
 MACH_MIN = 0.005
 
 
+def start_params(
+    length: str, kick_modes: tuple[str, str], modes_help: str, kick_help: str
+) -> tuple[Param, ...]:
+    """Options of a flow's start and its symmetry-breaking pulse, lengths in ``length``.
+
+    ``start`` (impulsive or smooth), ``start_time``, ``kick_mode`` (one of
+    ``kick_modes``, the first by default, described by ``modes_help``),
+    ``kick`` (its peak, described by ``kick_help``), ``kick_start`` and
+    ``kick_duration``.
+    """
+    unit = f"[{length}/U]"
+    return (
+        Param(
+            "start",
+            "impulsive",
+            "start: impulsive, or smooth (accelerated from rest)",
+            str,
+            choices=("impulsive", "smooth"),
+        ),
+        Param(
+            "start_time",
+            1.0,
+            f"acceleration time of the smooth start {unit}",
+            float,
+            0.0,
+            low_open=True,
+        ),
+        Param(
+            "kick_mode",
+            kick_modes[0],
+            f"symmetry-breaking pulse: {modes_help}",
+            str,
+            choices=kick_modes,
+        ),
+        Param("kick", 0.5, f"peak of the pulse: {kick_help}", float),
+        Param("kick_start", 3.0, f"start of the pulse {unit}", float, low=0.0),
+        Param("kick_duration", 1.0, f"duration of the pulse {unit}", float, 0.0, low_open=True),
+    )
+
+
 @dataclass
 class Figure:
     """A figure of merit, and what (if anything) it was checked against.

@@ -83,19 +83,17 @@ from ..core.geometry import (
     scaled,
 )
 from ..errors import ConfigError
-from ..io.atomic import save_figure
-from ..post.plots import field_colorbar, fixed_scale_if_roundoff
+from ..io.figures import (
+    field_colorbar,
+    finish,
+    plot_load_histories,
+    pyplot,
+)
 from ..vortex import loads
 from ..vortex.scheme import VortexMethod
-from .base import Case, Figure, cases
-from .vm_cases import (
-    MIN_SATURATED_PERIODS,
-    SATURATION_TOLERANCE,
-    Cylinder,
-    _require_dt,
-    _vm_model,
-    _vm_params,
-)
+from .base import Case, Figure, cases, start_params
+from .cylinder import MIN_SATURATED_PERIODS, SATURATION_TOLERANCE, Cylinder
+from .vm_setup import require_dt, vm_model, vm_params
 
 __all__ = ["BodyFlow", "BodyGeometry", "MomentVortexMethod", "body_panels", "reference_length"]
 
@@ -344,31 +342,17 @@ class BodyFlow(Case):
         ),
         Param("re", 1000.0, "Reynolds number UL/ν", float, 1.0, 1e7),
         Param("resolution", 320, "panels on each body", int, low=8, high=20_000),
-        Param(
-            "start",
-            "impulsive",
-            "start: impulsive, or smooth (accelerated from rest)",
-            str,
-            choices=("impulsive", "smooth"),
+        *start_params(
+            "L",
+            ("translation", "rotation"),
+            "translation across the stream, or rotation (one body)",
+            "cross speed [U] or rotation rate [U/(L/2)] (0: none)",
         ),
-        Param("start_time", 1.0, "acceleration time of the smooth start [L/U]", float, 0.0,
-              low_open=True),
-        Param(
-            "kick_mode",
-            "translation",
-            "symmetry-breaking pulse: translation across the stream, or rotation (one body)",
-            str,
-            choices=("translation", "rotation"),
-        ),
-        Param("kick", 0.5, "peak of the pulse: cross speed [U] or rotation rate [U/(L/2)] "
-              "(0: none)", float),
-        Param("kick_start", 3.0, "start of the pulse [L/U]", float, low=0.0),
-        Param("kick_duration", 1.0, "duration of the pulse [L/U]", float, 0.0, low_open=True),
         Param("periods", 10, "shedding periods analysed", int, low=2, high=1000),
     )  # fmt: skip
     params = params + tuple(
         dataclasses.replace(p, help=p.help.replace("[D]", "[L]"))
-        for p in _vm_params(drop_tol=1e-8, wake_cut=10.0, band_spacing=0.5)
+        for p in vm_params(drop_tol=1e-8, wake_cut=10.0, band_spacing=0.5)
     )
     defaults = {"tf": 20.0, "dt": 0.02, "cfl": 1.0, "output_dt": 5.0, "checkpoint_dt": 5.0}
     smoke_args = ("--resolution", "64", "--re", "200", "--dt", "0.05")
@@ -422,7 +406,7 @@ class BodyFlow(Case):
             raise ConfigError("body", str(exc).split(": ", 1)[-1]) from None
 
     def validate(self, cfg):
-        _require_dt(cfg)
+        require_dt(cfg)
         geo = self.geometry(cfg)
         several = len(geo.bodies) > 1
         if several and cfg["kick_mode"] == "rotation" and cfg["kick"] != 0.0:
@@ -453,7 +437,7 @@ class BodyFlow(Case):
         try:
             # the options of the vortex-method cases (grid spacing, band spacing ...) exactly
             # as the cylinder takes them, built as the subclass with the moment
-            model = _vm_model(
+            model = vm_model(
                 cfg, cls=MomentVortexMethod, moment_point=tuple(geo.moment_point), **kw
             )
         except ConfigError as exc:
@@ -519,7 +503,7 @@ class BodyFlow(Case):
         return bool(np.max(d) <= tol * max(1.0, float(np.ptp(v))))
 
     def summary(self, run):
-        from ..post.signals import saturated_periods, shedding
+        from ..core.signals import saturated_periods, shedding
 
         cfg = self.config_of(run)
         d = run.diagnostics()
@@ -817,10 +801,7 @@ class BodyFlow(Case):
 
     def plot_wake(self, run):
         """Vorticity field, :math:`C_p(s)` and :math:`\\omega_w(s)` at the last snapshot."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
         from matplotlib.patches import Polygon as Patch
 
         from ..vortex import fields
@@ -874,42 +855,17 @@ class BodyFlow(Case):
             ax.set_title(f"{title}\n(s from the leading point, upper side s > 0)", fontsize=9)
             if len(bodies) > 1:
                 ax.legend(fontsize=7)
-        fig.tight_layout()
         out = run.plots / "wake.png"
-        save_figure(fig, out)
-        plt.close(fig)
+        finish(fig, out)
         return [out]
 
     def plot_forces(self, run):
         """Cd, Cl and Cm against time: wall stress (pressure, friction parts) and impulse."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-
-        d = run.diagnostics()
-        if len(d.get("t", ())) < 2:
-            return []
-        t = np.asarray(d["t"])[1:]
-        fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-        for ax, c in zip(axes, ("cd", "cl", "cm"), strict=True):
-            ax.plot(t, d[c][1:], "k-", lw=1.2, label=f"{c} (wall stress)")
-            for part, style in (("pressure", "b-"), ("friction", "g-")):
-                ax.plot(t, d[f"{c}_{part}"][1:], style, lw=0.8, label=part)
-            if f"{c}_impulse" in d:
-                ax.plot(t, d[f"{c}_impulse"][1:], "r--", lw=0.8, label="impulse")
-            fixed_scale_if_roundoff(ax, d[c][1:])
         xm = self.geometry(self.config_of(run)).moment_point
-        for ax, name, sym in zip(
-            axes, ("drag", "lift", f"moment about ({xm[0]:.3g}, {xm[1]:.3g}), ccw > 0"),
-            ("C_d", "C_l", "C_m"), strict=True,
-        ):  # fmt: skip
-            ax.set_xlabel("t [L/U]")
-            ax.set_ylabel(f"${sym}$")
-            ax.set_title(f"{name}, Re = {run.config['re']:g}", fontsize=9)
-            ax.legend(fontsize=7, loc="upper right")
-        fig.tight_layout()
-        out = run.plots / "forces.png"
-        save_figure(fig, out)
-        plt.close(fig)
-        return [out]
+        re = run.config["re"]
+        panels = (
+            ("cd", "$C_d$", f"drag, Re = {re:g}"),
+            ("cl", "$C_l$", f"lift, Re = {re:g}"),
+            ("cm", "$C_m$", f"moment about ({xm[0]:.3g}, {xm[1]:.3g}), ccw > 0, Re = {re:g}"),
+        )
+        return plot_load_histories(run.diagnostics(), panels, "t [L/U]", run.plots / "forces.png")

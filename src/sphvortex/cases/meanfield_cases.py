@@ -27,7 +27,8 @@ from ..config import Param
 from ..core import rng as _rng
 from ..core.kernels import kernels
 from ..errors import ConfigError
-from ..io.atomic import save_figure, write_json
+from ..io.atomic import write_json
+from ..io.figures import finish, pyplot
 from ..meanfield.exact import dam_break, front_positions, ritter, valid_until
 from ..meanfield.sph_euler import FORMS, SPHEuler, dam_break_particles
 from ..meanfield.vlasov import (
@@ -443,10 +444,7 @@ class MeanFieldConvergence(Case):
         ]  # fmt: skip
 
     def plot(self, run):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         res = analyse_convergence(run)
         rnd, lat = res["n_study"]["random"], res["n_study"]["lattice"]
@@ -482,10 +480,8 @@ class MeanFieldConvergence(Case):
         ax.set_xlabel("x")
         ax.set_ylabel("depth")
         ax.legend(fontsize=7)
-        fig.tight_layout()
         path = run.plots / "convergence.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]
 
 
@@ -653,10 +649,7 @@ class SPHEuler1D(Case):
         return figs
 
     def plot(self, run):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         t, l1, (grid, rho, exact) = self._l1(run)
         fig, ax = plt.subplots(figsize=(6, 3.6))
@@ -666,10 +659,8 @@ class SPHEuler1D(Case):
         ax.set_ylabel("depth [h0]")
         ax.set_title(f"dam break, t = {t:.3g}, L1 error {l1:.3g}")
         ax.legend()
-        fig.tight_layout()
         path = run.plots / "dam_break.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]
 
 

@@ -37,7 +37,7 @@ from ..config import Param
 from ..core.geometry import Rectangle
 from ..core.kernels import kernels
 from ..errors import ConfigError
-from ..io.atomic import save_figure
+from ..io.figures import finish, pyplot
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import KINDS
@@ -248,10 +248,7 @@ class TaylorGreen(Case):
         ]
 
     def plot(self, run):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         d = run.diagnostics()
         if len(d.get("t", ())) < 2:
@@ -282,10 +279,8 @@ class TaylorGreen(Case):
         ax.set_xlabel("x / L")
         ax.set_ylabel("y / L")
         ax.set_title(f"particles at t = {tl:.3g} L/U")
-        fig.tight_layout()
         path = run.plots / "taylor_green.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]
 
 
@@ -932,10 +927,7 @@ class Cavity(Case):
 
     def plot(self, run):
         """Centreline profiles against Ghia's points, and the speed of the particles."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         snaps = _snapshots(run)
         if not snaps:
@@ -969,8 +961,6 @@ class Cavity(Case):
         axes[2].set_xlabel("x / L")
         axes[2].set_ylabel("y / L")
         axes[2].set_title(f"particle speed, t = {t:.3g} L/U")
-        fig.tight_layout()
         path = run.plots / "cavity.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]

@@ -51,8 +51,7 @@ import numpy as np
 
 from ..core.geometry import Circle, Rectangle
 from ..errors import ConfigError
-from ..io.atomic import save_figure
-from ..post.plots import field_colorbar
+from ..io.figures import field_colorbar, finish, pyplot
 from ..sph import Domain, Particles, schemes
 from ..sph.ghosts import Wall
 from ..sph.lattice import fill, hex_cell
@@ -406,10 +405,7 @@ def plot_wake(case, run):
     """``wake.png`` of an SPH run of ``case``: vorticity of the particles, the streakline
     (oldest ids, the paper's Figure 1), Cp(θ) and wall vorticity at the last snapshot;
     writes ``wake.csv``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     snaps = run.snapshots()
     if not snaps:
@@ -456,8 +452,6 @@ def plot_wake(case, run):
         ax.set_xlabel("θ from the front [deg]")
         ax.set_ylabel(ylabel)
         ax.set_title(title)
-    fig.tight_layout()
     out = run.plots / "wake.png"
-    save_figure(fig, out)
-    plt.close(fig)
+    finish(fig, out)
     return [out]

@@ -24,7 +24,7 @@ import numpy as np
 from ..config import Param
 from ..core.geometry import Rectangle
 from ..errors import ConfigError
-from ..io.atomic import save_figure
+from ..io.figures import finish, pyplot
 from ..sph import Domain, Particles, box_lattice, schemes
 from ..sph.ghosts import Wall
 from ..sph.open_boundaries import InflowBuffer, OutflowBuffer
@@ -228,10 +228,7 @@ class ChannelFlow(Case):
 
     def plot(self, run):
         """``channel_flow.png``: cumulative masses, channel-mean velocity, particles by id."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         d = run.diagnostics()
         if len(d.get("t", ())) < 2:
@@ -267,10 +264,8 @@ class ChannelFlow(Case):
         ax.set_xlabel("x / H")
         ax.set_ylabel("y / H")
         ax.set_title(f"fluid (o), inflow (s), outflow (^), t = {float(attrs['t']):.3g} H/U")
-        fig.tight_layout()
         path = run.plots / "channel_flow.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]
 
 
@@ -380,10 +375,7 @@ class AcousticPulse(ChannelFlow):
 
     def plot(self, run):
         """``pulse.png``: the largest pressure perturbation in the fluid over time."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         d = run.diagnostics()
         if len(d.get("t", ())) < 2:
@@ -396,8 +388,6 @@ class AcousticPulse(ChannelFlow):
         ax.set_xlabel("t [H/U]")
         ax.set_ylabel("max |p - p0| in the fluid")
         ax.set_title(f"pulse {run.config['direction']}, {run.config['acoustics']} boundaries")
-        fig.tight_layout()
         path = run.plots / "pulse.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]

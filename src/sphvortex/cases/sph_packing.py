@@ -29,7 +29,7 @@ from ..core.geometry import Circle, Rectangle
 from ..core.kernels import get_kernel, kernels
 from ..core.model import Model
 from ..errors import ConfigError
-from ..io.atomic import save_figure
+from ..io.figures import finish, pyplot
 from ..sph.lattice import KINDS, fill
 from ..sph.packing import Packer, kernel_volumes, volume_spread
 from .base import Case, Figure, cases
@@ -268,10 +268,7 @@ class SPHPacking(Case):
         ]
 
     def plot(self, run):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         cfg = run.config
         snaps = run.snapshots()
@@ -297,8 +294,7 @@ class SPHPacking(Case):
         axes[0].set_ylabel("y [D]")
         fig.colorbar(sc, ax=axes, shrink=0.8, label="$V_i / Δx^2$")
         path = run.plots / "packing.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path, layout=False)
         return [path]
 
 

@@ -37,7 +37,7 @@ import numpy as np
 from ..config import Param
 from ..core.vortex_cores import cores
 from ..errors import ConfigError
-from ..io.atomic import save_figure
+from ..io.figures import finish, pyplot
 from .base import Case, Figure, cases
 
 _CORES = tuple(cores)
@@ -125,10 +125,7 @@ def run_time_unit(run) -> str:
 
 def _scatter_plot(run, title: str, aspect_box: float, length: str = "L") -> list:
     """``plots/particles.png``: the first (grey) and last (blue) particle positions."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     (t0, p0), (t1, p1) = _first_last(run)
     fig, ax = plt.subplots(figsize=(5, 5))
@@ -142,8 +139,7 @@ def _scatter_plot(run, title: str, aspect_box: float, length: str = "L") -> list
     ax.legend(loc="upper right", fontsize=8)
     ax.set_title(f"{title}: first and last positions (t in {run_time_unit(run)})", fontsize=9)
     path = run.plots / "particles.png"
-    save_figure(fig, path)
-    plt.close(fig)
+    finish(fig, path, layout=False)
     return [path]
 
 
@@ -554,10 +550,7 @@ class LambOseenRandom(Case):
         ]
 
     def plot(self, run):
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = pyplot()
 
         t, r, g, _ = self._profile(run)
         if t <= 0.0:
@@ -574,8 +567,6 @@ class LambOseenRandom(Case):
         ax.set_ylabel("ω")
         ax.set_title(f"t = {t:.3g}, ν = {nu:g}", fontsize=9)
         ax.legend(fontsize=8)
-        fig.tight_layout()
         path = run.plots / "vorticity_profile.png"
-        save_figure(fig, path)
-        plt.close(fig)
+        finish(fig, path)
         return [path]

@@ -243,6 +243,21 @@ class Circle(Body):
 
 
 @nb.njit(cache=True)
+def _query_in_frame(x, center, rot, kernel, *shape):
+    """:meth:`Body.query` of a shape whose compiled ``kernel`` works in its own frame.
+
+    The points go to the frame centred at ``center`` and turned by ``rot``
+    (local = ``(x - center) @ rot``); ``kernel(*shape, y, dist, near,
+    normal)`` fills the answers there, which are turned back.
+    """
+    x = _points(x)
+    y = np.ascontiguousarray((x - center) @ rot)
+    n = y.shape[0]
+    dist, near, normal = np.empty(n), np.empty((n, 2)), np.empty((n, 2))
+    kernel(*shape, y, dist, near, normal)
+    return dist, near @ rot.T + center, normal @ rot.T
+
+
 def _ellipse_root(r0, z0, z1, g):
     # bisection for s with (r0 z0/(s + r0))^2 + (z1/(s + 1))^2 = 1 (Eberly 2013,
     # "Distance from a point to an ellipse"): robust for every point, including
@@ -370,12 +385,7 @@ class Ellipse(Body):
         )
 
     def query(self, x):
-        x = _points(x)
-        y = np.ascontiguousarray((x - self.center) @ self._rot)
-        n = y.shape[0]
-        dist, near, normal = np.empty(n), np.empty((n, 2)), np.empty((n, 2))
-        _ellipse_query(self._e[0], self._e[1], y, dist, near, normal)
-        return dist, near @ self._rot.T + self.center, normal @ self._rot.T
+        return _query_in_frame(x, self.center, self._rot, _ellipse_query, self._e[0], self._e[1])
 
     def _arc_parameter(self, m: int):
         # parameter angles of m points equispaced in arc length (via a fine table)
@@ -1025,12 +1035,7 @@ class RoundedPlate(Body):
         )
 
     def query(self, x):
-        x = _points(x)
-        y = np.ascontiguousarray((x - self.center) @ self._rot)
-        n = y.shape[0]
-        dist, near, normal = np.empty(n), np.empty((n, 2)), np.empty((n, 2))
-        _capsule_query(self._h, self._r, y, dist, near, normal)
-        return dist, near @ self._rot.T + self.center, normal @ self._rot.T
+        return _query_in_frame(x, self.center, self._rot, _capsule_query, self._h, self._r)
 
     def discretize(self, ds):
         ds = self._check_ds(ds)

@@ -27,8 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import ConfigError
-from ..io.atomic import save_figure, write_text
-from .plots import field_colorbar, fixed_scale_if_roundoff
+from ..io.atomic import write_text
+from ..io.figures import field_colorbar, finish, fixed_scale_if_roundoff, pyplot
 from .report import comparison_html, write_html
 
 __all__ = ["STUDIES", "compare", "study_runs"]
@@ -147,10 +147,7 @@ def compare(run_dirs, out_dir) -> list[Path]:
     list of Path
         The files written.
     """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     if len(run_dirs) < 1:
         raise ConfigError("runs", "give at least one run directory")
@@ -187,10 +184,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
     axes[0].set_ylim(0.0, 3.0)
     axes[0].legend(fontsize=8)
     axes[0].set_title(f"cylinder, Re = {re:g}: loads of both methods")
-    fig.tight_layout()
     written.append(out / "forces.png")
-    save_figure(fig, written[-1])
-    plt.close(fig)
+    finish(fig, written[-1])
 
     # -- Figure 3: vorticity fields side by side, one colour scale
     window = ((-1.0, 9.0), (-2.0, 2.0))
@@ -222,10 +217,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
             ax.set_ylim(*window[1])
             field_colorbar(fig, ax, mesh, "ω [U/D]")
             ax.set_title(f"{_STYLE.get(method, ('', method))[1]}: vorticity at t = {t:.4g} D/U")
-        fig.tight_layout()
         written.append(out / "vorticity.png")
-        save_figure(fig, written[-1])
-        plt.close(fig)
+        finish(fig, written[-1])
 
     # -- Figure 4: the vortex method's wake over the whole domain at two times
     for run, _, cfg in loaded:
@@ -255,10 +248,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
             ax.add_patch(plt.Circle((0.0, 0.0), 0.5, color="0.4"))
             field_colorbar(fig, ax, sc, "ω of the vortex [U/D]")
             ax.set_title(title, fontsize=9)
-        fig.tight_layout()
         written.append(out / "vm_wake.png")
-        save_figure(fig, written[-1])
-        plt.close(fig)
+        finish(fig, written[-1])
         break
 
     # -- Figure 1: the SPH streakline
@@ -278,10 +269,8 @@ def compare(run_dirs, out_dir) -> list[Path]:
         ax.set_xlabel("x/D")
         ax.set_ylabel("y/D")
         ax.set_title(f"SPH: the {k} oldest particles by creation id, t = {t:.4g} D/U")
-        fig.tight_layout()
         written.append(out / "streakline.png")
-        save_figure(fig, written[-1])
-        plt.close(fig)
+        finish(fig, written[-1])
         break
 
     # -- the table: report.md, and report.html from the same rows

@@ -5,12 +5,9 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-import matplotlib
+from ..io.figures import finish, fixed_scale_if_roundoff, pyplot
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
-from ..io.atomic import save_figure
+plt = pyplot()
 
 #: diagnostics families, in page order: (file suffix, title, column prefixes)
 FAMILIES = (
@@ -118,48 +115,5 @@ def _diagnostics_page(run, d, cols, tlabel, title, filename) -> Path:
         wspace=0.42,
     )
     path = run.plots / filename
-    save_figure(fig, path)
-    plt.close(fig)
+    finish(fig, path, layout=False)
     return path
-
-
-def field_colorbar(fig, ax, mappable, label: str, xlabel: str = "x/D", ylabel: str = "y/D"):
-    """Equal aspect, axis labels and a labelled colorbar for a field drawn on ``ax``.
-
-    ``label`` names the quantity and its unit, e.g. ``"ω [U/D]"``.
-    """
-    ax.set_aspect("equal")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    return fig.colorbar(mappable, ax=ax, label=label, shrink=0.9, pad=0.02)
-
-
-def fixed_scale_if_roundoff(ax, values, half_range: float | None = 0.1, note: bool = True) -> bool:
-    r"""A fixed y range when ``values`` are constant to round-off; returns whether it was fixed.
-
-    A quantity that vanishes by symmetry (the lift of a symmetric start), or
-    one that is conserved (a mass), would otherwise be autoscaled to its
-    round-off, which reads as a signal. Zero to round-off (all
-    :math:`|v| \le 10^{-9}`) gets ``±half_range``; a non-zero constant
-    (spread :math:`\le 10^{-9}\max(1, |v|)`) gets its mean
-    :math:`\pm 10^{-3}` of it. ``half_range=None`` gives zero the range
-    :math:`\pm 1` (the diagnostics pages, whose columns have no common scale).
-    """
-    import numpy as np
-
-    v = np.asarray(values, dtype=float)
-    v = v[np.isfinite(v)]
-    if not v.size:
-        return False
-    top = float(np.max(np.abs(v)))
-    if top <= 1e-9:
-        mid, half, text = 0.0, (1.0 if half_range is None else half_range), "zero to round-off"
-    elif float(np.ptp(v)) <= 1e-9 * max(1.0, top):
-        mid = float(np.mean(v))
-        half, text = max(1e-3 * abs(mid), 1e-6), "constant to round-off"
-    else:
-        return False
-    ax.set_ylim(mid - half, mid + half)
-    if note:
-        ax.text(0.02, 0.95, text, transform=ax.transAxes, va="top", fontsize=7, color="0.4")
-    return True

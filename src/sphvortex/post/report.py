@@ -138,7 +138,7 @@ def png_data_uri(path: str | Path) -> str:
 
 def page(title: str, body: str) -> str:
     """A whole HTML document: ``title`` (escaped here) around ``body`` (HTML, already escaped)."""
-    from .. import __version__
+    from .._version import __version__
 
     stamp = time.strftime("%Y-%m-%d %H:%M:%S %Z")
     return (
