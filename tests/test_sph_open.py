@@ -88,7 +88,7 @@ def _pairs_within(x, xs, rc, offsets, indices):
 
 def test_patched_wall_pair_list_holds_every_pair_of_a_full_search():
     # open boundaries change the sets at nearly every step: the wall pair list
-    # is patched near the change instead of searched again (_WallPairList)
+    # is patched near the change instead of searched again (WallPairList)
     from scipy.spatial import cKDTree
 
     model = _case_model()
@@ -119,12 +119,12 @@ def test_wall_pair_list_patches_on_a_periodic_domain(length):
     # random moves and changes of sets, every row against a minimum-image search; at
     # length 2.6 the wider patch search would be ambiguous (2 (rc + 2 skin) = 3 > 2.6):
     # the list must rebuild instead of failing
-    from sphvortex.sph.scheme import _WallPairList
+    from sphvortex.sph.pair_lists import WallPairList
 
     rng = np.random.default_rng(3)
     rc, skin = 1.0 if length < 3 else 0.5, 0.25
     dom = Domain(lower=(0.0, 0.0), upper=(length, 3.0), periodic=(True, False))
-    wl = _WallPairList(rc, skin * rc, dom)
+    wl = WallPairList(rc, skin * rc, dom)
     x = rng.uniform((0.0, 0.0), (length, 3.0), (300, 2))
     ids = np.arange(300)
     next_id = 300

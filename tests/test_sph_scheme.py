@@ -278,7 +278,7 @@ def test_two_dimensional_loops_equal_the_generic_ones():
     outs = []
     for grad_loop, rate_loop in (
         (eq.density_gradient, eq.continuity_momentum),
-        (eq.density_gradient_2d, eq.continuity_momentum_2d),
+        (eq.density_gradient_2d_specialised, eq.continuity_momentum_2d_specialised),
     ):
         g, ok, facs, sh = (
             np.zeros((n, 2)),

@@ -53,6 +53,7 @@ import numpy as np
 
 from ..core.geometry import Body, Circle, Polygon
 from ..errors import ConfigError, check_real
+from .volumes import volume_spread
 
 __all__ = ["CORNER_TURN", "FittedLayer", "fitted_layer"]
 
@@ -381,10 +382,8 @@ def wall_quality(
     ``volume_std``, ``volume_max``
         The spread of the kernel volumes :math:`1/\sum_j W_{ij}` of the
         fluid particles within :math:`r_c = 3\varepsilon` of the wall (the
-        packing's quality figure, :func:`~sphvortex.sph.packing.volume_spread`).
+        packing's quality figure, :func:`~sphvortex.sph.volumes.volume_spread`).
     """
-    from .packing import volume_spread
-
     rc = kernel.radius(h)
     x_fluid = np.asarray(x_fluid, dtype=np.float64)
     x_ghost = np.asarray(x_ghost, dtype=np.float64)

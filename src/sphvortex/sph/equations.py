@@ -34,9 +34,9 @@ from ..errors import ConfigError
 
 __all__ = [
     "continuity_momentum",
-    "continuity_momentum_2d",
+    "continuity_momentum_2d_specialised",
     "density_gradient",
-    "density_gradient_2d",
+    "density_gradient_2d_specialised",
     "kernel_value",
     "loops",
     "mls_interpolate_2d",
@@ -566,12 +566,20 @@ def max_displacement2(x, x0, period):
 
 
 # ---------------------------------------------------------------------------
-# Two-dimensional versions of the two hot loops (the target case): the same
-# arithmetic in the same order as the generic loops above, without the third
-# component, which costs about a third of the time in 2D.
+# Two-dimensional specialised copies of the two hot loops (the target case):
+# the same arithmetic in the same order as the generic loops above, without
+# the third component, hence the generic loops' results (bit for bit in the
+# measurement below; tests/test_sph_scheme.py compares them). Kept as copies
+# for speed: on a 100 x 100 periodic Taylor-Green lattice (10,000 particles,
+# 690,000 candidate pairs), one thread, medians of 15 interleaved repeats,
+# the generic loops take
+#   continuity_momentum  1.17x (cached kernel factors), 1.10x (recomputed)
+#   density_gradient     1.13x
+# the time of these copies, so merging them into the generic loops would
+# slow every 2D run by 10-17% in its two hottest loops.
 # ---------------------------------------------------------------------------
 @nb.njit(cache=True, parallel=True)
-def density_gradient_2d(
+def density_gradient_2d_specialised(
     kcode,
     sigma,
     h,
@@ -652,7 +660,7 @@ def density_gradient_2d(
 
 
 @nb.njit(cache=True, parallel=True)
-def continuity_momentum_2d(
+def continuity_momentum_2d_specialised(
     kcode,
     sigma,
     h,
@@ -746,7 +754,7 @@ def continuity_momentum_2d(
 def loops(dim: int):
     """``(density_gradient, continuity_momentum)`` for dimension ``dim``."""
     if dim == 2:
-        return density_gradient_2d, continuity_momentum_2d
+        return density_gradient_2d_specialised, continuity_momentum_2d_specialised
     return density_gradient, continuity_momentum
 
 

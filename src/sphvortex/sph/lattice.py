@@ -31,6 +31,7 @@ import numpy as np
 
 from ..core.geometry import Body
 from ..errors import ConfigError
+from .domain import box_corners
 
 __all__ = ["KINDS", "Lattice", "box_lattice", "fill", "hex_cell", "hex_rows"]
 
@@ -92,12 +93,7 @@ def box_lattice(lower, upper, dx: float, kind: str = "square") -> Lattice:
     Lattice
         Points ordered row by row (last axis slowest for ``square``).
     """
-    lo = np.atleast_1d(np.asarray(lower, dtype=np.float64))
-    hi = np.atleast_1d(np.asarray(upper, dtype=np.float64))
-    if lo.shape != hi.shape or lo.ndim != 1 or not 1 <= lo.size <= 3:
-        raise ConfigError("box", f"need lower and upper of equal length 1..3, got {lo}, {hi}")
-    if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-        raise ConfigError("box", f"need finite lower < upper, got {lo.tolist()}, {hi.tolist()}")
+    lo, hi = box_corners(lower, upper, "box")
     dim = lo.size
     dx = _check(dx, kind, dim)
     length = hi - lo

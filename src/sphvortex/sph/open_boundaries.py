@@ -83,6 +83,10 @@ Basa & Quinlan 2009, Int. J. Numer. Meth. Fluids 61:709–724)
     ``"reflecting"`` the inlet density is extrapolated and the outlet
     pressure fixed, which reflects sound (the quarter-wave mode of the
     channel case).
+
+The model's side, particles changing set between steps on one or several
+ranks, is :class:`OpenBoundaryTransfer`, a base of
+:class:`~sphvortex.sph.scheme.WCSPH`.
 """
 
 from __future__ import annotations
@@ -92,9 +96,10 @@ import math
 import numpy as np
 
 from ..errors import ConfigError
+from .decomposition import NEW_KEY
 from .lattice import KINDS, hex_rows
 
-__all__ = ["InflowBuffer", "OpenBoundary", "OutflowBuffer"]
+__all__ = ["InflowBuffer", "OpenBoundary", "OpenBoundaryTransfer", "OutflowBuffer"]
 
 _KEYS = ("x", "u", "rho", "m", "id")
 _SIDES = ("lower", "upper")
@@ -642,3 +647,100 @@ class OutflowBuffer(OpenBoundary):
         pb = p_out + 0.5 * z * (j_out - u_ref)
         self.p["u"] = np.array(np.broadcast_to(u, self.p["u"].shape))
         self.p["rho"] = np.full(len(self), float(self.eos.density(np.array([pb]))[0]))
+
+
+class OpenBoundaryTransfer:
+    """The model's side of its open boundaries: particles changing set between steps.
+
+    A base of :class:`~sphvortex.sph.scheme.WCSPH`, whose :meth:`step` calls
+    :meth:`_transfer` at the end of every step with open boundaries; it
+    moves particles between the model's fluid arrays (``state``, on one or
+    several ranks) and the buffers of ``_open``.
+    """
+
+    def _n_total(self) -> int:
+        return self.n_particles + sum(len(b) for b in self._open)
+
+    def _transfer(self, t0, t1) -> None:
+        """Move particles between fluid and buffers at the end of a step (never in a stage).
+
+        Outflow first (removal past the far end, then fluid that crossed),
+        then inflow (buffer particles that crossed join the fluid at the end
+        of its arrays, a new layer behind), so a particle changes set at most
+        once per step.
+        """
+        for b in self._open:
+            b.advance(t0, t1)
+        if self._decomp is not None:
+            self._transfer_ranks(t1)
+            return
+        s = self.state
+        before = [sum(b.counts.values()) for b in self._open]
+        for b in self._open:
+            if isinstance(b, OutflowBuffer):
+                taken = b.transfer(t1, s)
+                if np.any(taken):
+                    s = {k: v[~taken] for k, v in s.items()}
+        added = False
+        for b in self._open:
+            if isinstance(b, InflowBuffer):
+                new = b.transfer(t1, s, self.ids)
+                if len(new["m"]):
+                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
+                    s = {k: np.concatenate([v, new[k]]) for k, v in s.items()}
+                    added = True
+        if added:
+            # particles created since the last reorder go last, by id (several inflows
+            # interleave their layers): the arrays stay sorted by (okey, id)
+            first = int(np.searchsorted(s["okey"], NEW_KEY))
+            tail = first + np.argsort(s["id"][first:], kind="stable")
+            order = np.concatenate([np.arange(first), tail])
+            s = {k: v[order] for k, v in s.items()}
+        self.state = s
+        if before != [sum(b.counts.values()) for b in self._open]:
+            # the wall pair list follows the sets by the particles' ids; the
+            # ghosts' list keys on shapes and displacements, which a change of
+            # sets may leave unchanged
+            if self.ghosts is not None:
+                self.ghosts._nl = None
+
+    def _transfer_ranks(self, t1) -> None:
+        """:meth:`_transfer` on several ranks: the buffers are the same on every rank.
+
+        Each buffer sees the fluid near its plane gathered from all ranks in
+        the serial order, so it takes and creates the same particles as on
+        one rank; the taken ones leave their owners, the new ones join the
+        rank of their slab.
+        """
+        dc = self._decomp
+        own = {k: v[dc.owned] for k, v in self.state.items()}
+        changed = False
+
+        def near(b):
+            # the plane's crossings and section means look within r_c of it
+            sel = b.normal_coord(own["x"]) > -2.0 * self.rc
+            return dc.allgather_owned({k: v[sel] for k, v in own.items()})
+
+        for b in self._open:
+            if isinstance(b, OutflowBuffer):
+                fluid = near(b)
+                taken = b.transfer(t1, fluid)
+                if np.any(taken):
+                    gone = np.isin(own["id"], fluid["id"][taken])
+                    own = {k: v[~gone] for k, v in own.items()}
+                    changed = True
+        for b in self._open:
+            if isinstance(b, InflowBuffer):
+                new = b.transfer(t1, near(b), self.ids)
+                if len(new["m"]):
+                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
+                    by_id = np.argsort(new["id"], kind="stable")
+                    mine = by_id[dc.owner(new["x"][by_id]) == self.comm.rank]
+                    own = {k: np.concatenate([v, new[k][mine]]) for k, v in own.items()}
+                    changed = True
+        if changed:
+            self.state = dc.rebuild_owned(own)
+            # the wall pair list follows the new rows by the particles' ids
+            self._after_new_rows(patch_pairs=True)
+            if self.ghosts is not None:
+                self.ghosts._nl = None

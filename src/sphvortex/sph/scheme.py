@@ -24,6 +24,15 @@ Masses are fixed at :math:`m_i = V_i\rho_i(t_0)`, with :math:`\rho_i(t_0)`
 from the inverse of (3-1) at the initial pressure ``fluid.p`` (the pressure
 of (3-1), equal to :math:`p_0` at rest), so the total mass is conserved
 exactly.
+
+This module holds the registry, the parameters, the right-hand side of
+(3-6) with its sources (fluid, buffers, ghosts) and the stepping; the model
+draws on :mod:`~sphvortex.sph.domain` (:class:`Domain`, importable from
+here), :mod:`~sphvortex.sph.pair_lists` (the neighbour lists kept from step
+to step), :mod:`~sphvortex.sph.timestep` (:func:`stable_timestep`, also
+importable from here), :mod:`~sphvortex.sph.observation` (diagnostics,
+loads, output) and :class:`~sphvortex.sph.open_boundaries.OpenBoundaryTransfer`
+(particles changing set at the open boundaries).
 """
 
 from __future__ import annotations
@@ -33,20 +42,21 @@ import math
 import numpy as np
 
 from ..config import Param
-from ..core.exact_sum import exact_sums
 from ..core.kernels import get_kernel, kernels
 from ..core.model import Model
-from ..core.neighbours import NeighbourList
 from ..core.parallel import SERIAL, RankRows
 from ..errors import ConfigError, SimulationError
 from ..registry import Registry
 from . import equations as eq
-from .decomposition import NEW_KEY, SlabDecomposition, serial_order
+from .decomposition import SlabDecomposition, serial_order
+from .domain import Domain
 from .eos import QuadraticEOS, sound_speed
 from .ghosts import COND_MAX, GhostLayer, Wall
-from .interpolation import kernel_interpolate
-from .open_boundaries import InflowBuffer, OpenBoundary, OutflowBuffer
+from .observation import Observation
+from .open_boundaries import InflowBuffer, OpenBoundary, OpenBoundaryTransfer, OutflowBuffer
+from .pair_lists import VerletList, WallPairList
 from .particles import IdAllocator, Particles
+from .timestep import stable_timestep
 
 __all__ = ["WCSPH", "Delta", "DeltaPlus", "Domain", "Plain", "schemes", "stable_timestep"]
 
@@ -55,300 +65,7 @@ schemes = Registry("SPH scheme")
 _NO_FACS = np.empty(0)
 
 
-class Domain:
-    """Box of the computation; periodic axes wrap, open axes only bound the output.
-
-    Parameters
-    ----------
-    lower, upper : array_like, shape (dim,)
-        Corners.
-    periodic : bool or sequence of bool
-        Periodicity, one flag or one per axis.
-    """
-
-    def __init__(self, lower, upper, periodic=False):
-        lo = np.atleast_1d(np.asarray(lower, dtype=np.float64))
-        hi = np.atleast_1d(np.asarray(upper, dtype=np.float64))
-        if lo.shape != hi.shape or lo.ndim != 1 or not 1 <= lo.size <= 3:
-            raise ConfigError("domain", f"need lower and upper of length 1..3, got {lo}, {hi}")
-        if not (np.all(np.isfinite(lo)) and np.all(np.isfinite(hi)) and np.all(hi > lo)):
-            raise ConfigError("domain", f"need finite lower < upper, got {lo}, {hi}")
-        self.lower, self.upper = lo, hi
-        self.periodic = tuple(bool(p) for p in np.broadcast_to(periodic, lo.shape))
-        #: Period of each axis, 0 on open axes (the pair loops' convention).
-        self.period = np.where(self.periodic, hi - lo, 0.0)
-
-    @property
-    def dim(self) -> int:
-        return self.lower.size
-
-    def __repr__(self):
-        return f"Domain({self.lower.tolist()}, {self.upper.tolist()}, periodic={self.periodic})"
-
-    def wrap(self, x: np.ndarray) -> np.ndarray:
-        """Copy of ``x`` with periodic axes wrapped into ``[lower, upper)``."""
-        x = np.array(x, dtype=np.float64)
-        for a in range(self.dim):
-            if self.periodic[a]:
-                length = self.upper[a] - self.lower[a]
-                y = self.lower[a] + np.mod(x[:, a] - self.lower[a], length)
-                # lower + (L - tiny) can round up to the upper face.
-                y[y >= self.upper[a]] = self.lower[a]
-                x[:, a] = y
-        return x
-
-
-def _rows_of(offsets, keep):
-    """CSR offsets over all targets from the offsets of the targets ``keep`` selects.
-
-    The other targets get empty rows; the indices are unchanged.
-    """
-    counts = np.zeros(len(keep), dtype=offsets.dtype)
-    counts[keep] = np.diff(offsets)
-    out = np.zeros(len(keep) + 1, dtype=offsets.dtype)
-    np.cumsum(counts, out=out[1:])
-    return out
-
-
-class _VerletList:
-    """Cell-list candidates within ``rc + skin``, reused while no particle moved ``skin/2``.
-
-    Rows are sorted by source index, so the pair sums run over the true
-    neighbours in a fixed order whichever (super)list is used: reusing a
-    list changes the speed, never the result.
-
-    ``keep`` (a boolean mask over the targets, or ``None``) restricts the
-    search to those targets and leaves the rows of the others empty: on
-    several ranks the halo rows need no sums of their own. Changing it
-    takes :meth:`invalidate`.
-    """
-
-    def __init__(self, rc: float, skin: float, domain: Domain):
-        self.rc = rc
-        self.skin = skin
-        self.domain = domain
-        self.nl: NeighbourList | None = None
-        self.x0: np.ndarray | None = None
-        self.keep: np.ndarray | None = None
-        self.rows = None
-        self.builds = 0
-
-    def invalidate(self) -> None:
-        """Rebuild at the next :meth:`get` (the rows now hold other particles or ``keep``)."""
-        self.x0 = None
-
-    def get(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        d = self.domain
-        if (
-            self.nl is not None
-            and self.x0 is not None
-            and self.x0.shape == x.shape
-            and eq.max_displacement2(x, self.x0, d.period) <= (0.5 * self.skin) ** 2
-        ):
-            return self.rows
-        xw = d.wrap(x)
-        per = any(d.periodic)
-        keep = self.keep
-        # the targets among the sources: the self pair stays, as in the serial list
-        tg, src = (xw, None) if keep is None else (np.ascontiguousarray(xw[keep]), xw)
-        if self.nl is None:
-            self.nl = NeighbourList(
-                tg,
-                self.rc + self.skin,
-                box=(d.lower, d.upper) if per else None,
-                periodic=d.periodic if per else False,
-                sources=src,
-                geometry=False,
-            )
-        else:
-            self.nl.update(tg, sources=src)
-        eq.sort_rows(self.nl.offsets, self.nl.indices)
-        self.x0 = np.array(x, copy=True)
-        self.builds += 1
-        off = self.nl.offsets if keep is None else _rows_of(self.nl.offsets, keep)
-        self.rows = (off, self.nl.indices)
-        return self.rows
-
-
-class _WallPairList:
-    """Fluid targets against fluid-plus-ghost sources, reused like :class:`_VerletList`.
-
-    Sources are the fluid (indices ``0..n_fluid-1``), the open-boundary
-    buffers, then the ghosts; the list is rebuilt when any source (fluid or
-    moving ghost) moved ``skin/2`` or the fluid was reordered.
-
-    Open boundaries change the sets at nearly every step (fluid leaves into
-    the outflow buffer, buffer particles join the fluid, layers are created
-    and removed), which would cost a full search per step. :meth:`get` with
-    the identities of the targets and sources instead *patches* the list:
-    rows far from every source that is new since the last search keep their
-    neighbours (re-indexed), and the rows within ``rc + 2 skin`` of a new
-    source, or that lost a source, are searched again at that radius. The
-    rows then hold every pair within ``rc`` until a source moves ``skin/2``
-    from its reference position (a source moves at most ``skin`` from now,
-    a new one at most ``skin/2``), and being sorted by source index they
-    give the sums of a full search bit for bit.
-    """
-
-    def __init__(self, rc: float, skin: float, domain: Domain):
-        self.rc = rc
-        self.skin = skin
-        self.domain = domain
-        self.nl: NeighbourList | None = None
-        self.xs0: np.ndarray | None = None
-        self.keep: np.ndarray | None = None
-        self.rows = None
-        self.builds = 0
-        self.patches = 0
-        self.patching = True
-        # the targets' CSR rows and the identities they were made for
-        self._csr = None
-        self._tkey = self._skey = None
-
-    def invalidate(self) -> None:
-        """Rebuild at the next :meth:`get` (see :meth:`_VerletList.invalidate`)."""
-        self.xs0 = None
-
-    def get(self, x, xs, tkey=None, skey=None) -> tuple[np.ndarray, np.ndarray]:
-        """CSR rows ``(offsets, indices)`` of the targets ``x`` over the sources ``xs``.
-
-        ``tkey`` and ``skey`` identify the targets (particle ids, of the
-        targets ``keep`` selects) and the sources (particle id; ``-1`` for a
-        source without one, e.g. a buffer particle; other negative values
-        for stable ones, e.g. ghost nodes). Without them a change of sets
-        must be announced by :meth:`invalidate`.
-        """
-        d = self.domain
-        if self.nl is not None and self.xs0 is not None:
-            same = tkey is None or (
-                np.array_equal(tkey, self._tkey) and np.array_equal(skey, self._skey)
-            )
-            if same and self.xs0.shape == xs.shape:
-                if eq.max_displacement2(xs, self.xs0, d.period) <= (0.5 * self.skin) ** 2:
-                    return self.rows
-            elif not same and self.patching and self._patch(x, xs, tkey, skey):
-                return self.rows
-        if self.nl is None:
-            self.nl = NeighbourList(
-                self._targets(x), self.rc + self.skin, sources=d.wrap(xs), **self._box()
-            )
-        else:
-            self.nl.update(self._targets(x), sources=d.wrap(xs))
-        eq.sort_rows(self.nl.offsets, self.nl.indices)
-        self.xs0 = np.array(xs, copy=True)
-        self.builds += 1
-        self._store(self.nl.offsets, self.nl.indices, tkey, skey)
-        return self.rows
-
-    def _box(self) -> dict:
-        """The domain's box and periodic axes as :class:`NeighbourList` arguments."""
-        d = self.domain
-        per = any(d.periodic)
-        return {
-            "box": (d.lower, d.upper) if per else None,
-            "periodic": d.periodic if per else False,
-            "geometry": False,
-        }
-
-    def _targets(self, x):
-        xw = self.domain.wrap(x)
-        return xw if self.keep is None else np.ascontiguousarray(xw[self.keep])
-
-    def _store(self, offsets, indices, tkey, skey) -> None:
-        self._csr = (offsets, indices)
-        self._tkey = None if tkey is None else np.array(tkey, copy=True)
-        self._skey = None if skey is None else np.array(skey, copy=True)
-        off = offsets if self.keep is None else _rows_of(offsets, self.keep)
-        self.rows = (off, indices)
-
-    def _patch(self, x, xs, tkey, skey) -> bool:
-        """Re-index the rows for the new sets and search again near what changed.
-
-        Returns False (the caller then rebuilds) when a kept source moved
-        ``skin/2`` or the sets changed in a way re-indexing cannot follow.
-        """
-        if self._skey is None:
-            return False  # the list was built without particle keys: nothing to follow
-        d, s = self.domain, self.skin
-        reach = self.rc + 2.0 * s
-        if np.any(np.asarray(d.periodic) & (d.upper - d.lower < 2.0 * reach)):
-            # the wider search would be ambiguous across a short periodic side
-            return False
-        smap = _match(self._skey, skey)  # old source -> new index, -1 if gone
-        tmap = _match(tkey, self._tkey)  # new target -> old row, -1 if new
-        kept = smap >= 0
-        new_of_kept = smap[kept]
-        # the kept rows stay sorted only if re-indexing keeps the sources' order
-        if np.any(np.diff(new_of_kept) <= 0):
-            return False
-        if np.any(kept) and (
-            eq.max_displacement2(xs[new_of_kept], self.xs0[kept], d.period) > (0.5 * s) ** 2
-        ):
-            return False
-        fresh = np.ones(len(xs), dtype=np.bool_)
-        fresh[new_of_kept] = False
-        tg = self._targets(x)
-        box = self._box()
-        redo = tmap < 0
-        if np.any(fresh) and len(tg):
-            near = NeighbourList(d.wrap(xs[fresh]), reach, sources=tg, **box)
-            redo[near.indices] = True
-        off0, idx0 = self._csr
-        lengths = np.zeros(len(tg), dtype=np.int64)
-        eq.remap_rows(off0, idx0, smap, tmap, redo, lengths)
-        rows = np.flatnonzero(redo)
-        if len(rows):
-            nr = NeighbourList(tg[rows], reach, sources=d.wrap(xs), **box)
-            eq.sort_rows(nr.offsets, nr.indices)
-            lengths[rows] = np.diff(nr.offsets)
-            off_r, idx_r = nr.offsets, nr.indices
-        else:
-            off_r, idx_r = np.zeros(1, dtype=np.int64), np.zeros(0, dtype=np.int32)
-        offsets = np.zeros(len(tg) + 1, dtype=off0.dtype)
-        np.cumsum(lengths, out=offsets[1:])
-        indices = np.empty(int(offsets[-1]), dtype=idx0.dtype)
-        eq.fill_rows(off0, idx0, smap, tmap, redo, off_r, idx_r, offsets, indices)
-        xs0 = np.array(xs, copy=True)
-        xs0[new_of_kept] = self.xs0[kept]
-        self.xs0 = xs0
-        self.patches += 1
-        self._store(offsets, indices, tkey, skey)
-        return True
-
-
-def _match(keys, targets) -> np.ndarray:
-    """For each of ``keys``, the index of the same key in ``targets`` (-1: absent, or a key -1)."""
-    valid = np.flatnonzero(targets != -1)
-    order = valid[np.argsort(targets[valid], kind="stable")]
-    sorted_t = targets[order]
-    pos = np.minimum(np.searchsorted(sorted_t, keys), max(len(order) - 1, 0))
-    out = np.full(len(keys), -1, dtype=np.int64)
-    if len(order):
-        hit = (sorted_t[pos] == keys) & (keys != -1)
-        out[hit] = order[pos[hit]]
-    return out
-
-
-def stable_timestep(h, c0, nu, amax, visc_coeff=0.125, force_coeff=0.25) -> float:
-    r"""Time step limit at CFL number 1.
-
-    .. math::
-        \Delta t = \min\Big(\frac{h}{c_0},\ C_\nu\frac{h^2}{\nu},\
-        C_f\sqrt{\frac{h}{|a|_{\max}}}\Big)
-
-    (acoustic, viscous and force constraints; :math:`C_\nu = 0.125`,
-    :math:`C_f = 0.25`). The run multiplies it by its ``--cfl``; RK4 is
-    stable up to about 1.5 on the acoustic limit.
-    """
-    dt = h / c0
-    if nu > 0.0:
-        dt = min(dt, visc_coeff * h * h / nu)
-    if amax > 0.0:
-        dt = min(dt, force_coeff * math.sqrt(h / amax))
-    return dt
-
-
-class WCSPH(Model):
+class WCSPH(Observation, OpenBoundaryTransfer, Model):
     r"""Weakly compressible SPH, (3-6) with equation of state (3-1).
 
     Parameters
@@ -541,7 +258,7 @@ class WCSPH(Model):
         }
         self._comm = SERIAL
         self._decomp: SlabDecomposition | None = None
-        self._nl = _VerletList(self.rc, P["skin"] * self.rc, domain)
+        self._nl = VerletList(self.rc, P["skin"] * self.rc, domain)
         walls = list(walls or ())
         self.ghosts: GhostLayer | None = None
         self._t = 0.0
@@ -562,7 +279,7 @@ class WCSPH(Model):
                     "ghost_lattice", f"expected (kind, spacing, origin), got {ghost_lattice!r}"
                 ) from None
             self.ghosts = GhostLayer(walls, cell, self.rc, domain, origin=origin, kind=kind)
-            self._wl = _WallPairList(self.rc, P["skin"] * self.rc, domain)
+            self._wl = WallPairList(self.rc, P["skin"] * self.rc, domain)
             n_in, _ = self.ghosts.penetration(self.state["x"], 0.0)
             if n_in:
                 raise ConfigError("walls", f"{n_in} fluid particles start inside a solid wall")
@@ -581,7 +298,7 @@ class WCSPH(Model):
         for b in self._open:
             b.bind(self)
         if self._open and self.ghosts is None:
-            self._wl = _WallPairList(self.rc, P["skin"] * self.rc, domain)
+            self._wl = WallPairList(self.rc, P["skin"] * self.rc, domain)
         self._n_total0 = self._n_total()
         self._cache = None
         self._grad = np.zeros((len(fluid), dim))
@@ -688,7 +405,7 @@ class WCSPH(Model):
         return np.empty((0, dim))
 
     def _pair_keys(self, n, n_real, n_sources):
-        """Identities of the wall pair list's targets and sources (:meth:`_WallPairList.get`)."""
+        """Identities of the wall pair list's targets and sources (:meth:`WallPairList.get`)."""
         ids = self.state["id"]
         if ids.shape[0] != n:
             return None, None
@@ -946,376 +663,6 @@ class WCSPH(Model):
         self._t = t + dt
         self._cache = None
 
-    def _n_total(self) -> int:
-        return self.n_particles + sum(len(b) for b in self._open)
-
-    def _transfer(self, t0, t1) -> None:
-        """Move particles between fluid and buffers at the end of a step (never in a stage).
-
-        Outflow first (removal past the far end, then fluid that crossed),
-        then inflow (buffer particles that crossed join the fluid at the end
-        of its arrays, a new layer behind), so a particle changes set at most
-        once per step.
-        """
-        for b in self._open:
-            b.advance(t0, t1)
-        if self._decomp is not None:
-            self._transfer_ranks(t1)
-            return
-        s = self.state
-        before = [sum(b.counts.values()) for b in self._open]
-        for b in self._open:
-            if isinstance(b, OutflowBuffer):
-                taken = b.transfer(t1, s)
-                if np.any(taken):
-                    s = {k: v[~taken] for k, v in s.items()}
-        added = False
-        for b in self._open:
-            if isinstance(b, InflowBuffer):
-                new = b.transfer(t1, s, self.ids)
-                if len(new["m"]):
-                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
-                    s = {k: np.concatenate([v, new[k]]) for k, v in s.items()}
-                    added = True
-        if added:
-            # particles created since the last reorder go last, by id (several inflows
-            # interleave their layers): the arrays stay sorted by (okey, id)
-            first = int(np.searchsorted(s["okey"], NEW_KEY))
-            tail = first + np.argsort(s["id"][first:], kind="stable")
-            order = np.concatenate([np.arange(first), tail])
-            s = {k: v[order] for k, v in s.items()}
-        self.state = s
-        if before != [sum(b.counts.values()) for b in self._open]:
-            # the wall pair list follows the sets by the particles' ids; the
-            # ghosts' list keys on shapes and displacements, which a change of
-            # sets may leave unchanged
-            if self.ghosts is not None:
-                self.ghosts._nl = None
-
-    def _transfer_ranks(self, t1) -> None:
-        """:meth:`_transfer` on several ranks: the buffers are the same on every rank.
-
-        Each buffer sees the fluid near its plane gathered from all ranks in
-        the serial order, so it takes and creates the same particles as on
-        one rank; the taken ones leave their owners, the new ones join the
-        rank of their slab.
-        """
-        dc = self._decomp
-        own = {k: v[dc.owned] for k, v in self.state.items()}
-        changed = False
-
-        def near(b):
-            # the plane's crossings and section means look within r_c of it
-            sel = b.normal_coord(own["x"]) > -2.0 * self.rc
-            return dc.allgather_owned({k: v[sel] for k, v in own.items()})
-
-        for b in self._open:
-            if isinstance(b, OutflowBuffer):
-                fluid = near(b)
-                taken = b.transfer(t1, fluid)
-                if np.any(taken):
-                    gone = np.isin(own["id"], fluid["id"][taken])
-                    own = {k: v[~gone] for k, v in own.items()}
-                    changed = True
-        for b in self._open:
-            if isinstance(b, InflowBuffer):
-                new = b.transfer(t1, near(b), self.ids)
-                if len(new["m"]):
-                    new = {**new, "okey": np.full(len(new["m"]), NEW_KEY, dtype=np.int64)}
-                    by_id = np.argsort(new["id"], kind="stable")
-                    mine = by_id[dc.owner(new["x"][by_id]) == self.comm.rank]
-                    own = {k: np.concatenate([v, new[k][mine]]) for k, v in own.items()}
-                    changed = True
-        if changed:
-            self.state = dc.rebuild_owned(own)
-            # the wall pair list follows the new rows by the particles' ids
-            self._after_new_rows(patch_pairs=True)
-            if self.ghosts is not None:
-                self.ghosts._nl = None
-
-    # ---- observation ---------------------------------------------------
-    def diagnostics(self, t):
-        out = self._bulk_diagnostics()
-        if self.ghosts is not None:
-            out.update(self.loads(t))
-        if self._open:
-            out.update(self.open_diagnostics())
-        return out
-
-    def _rows(self):
-        """This rank's particles among the state's rows (all of them on one rank)."""
-        return slice(None) if self._decomp is None else self._decomp.owned
-
-    def _sums(self, terms) -> list[float]:
-        """Exactly rounded sums over all particles of per-particle ``terms``, any rank count."""
-        return exact_sums(terms, None if self._decomp is None else self.comm)
-
-    def _extremum(self, values: np.ndarray, largest: bool = True) -> float:
-        """Largest (or smallest) of per-particle ``values`` given for this rank's rows only."""
-        v = values if largest else -values
-        here = float(v.max()) if len(v) else -np.inf
-        best = here if self._decomp is None else self.comm.allreduce_max(here)
-        return best if largest else -best
-
-    def _bulk_diagnostics(self) -> dict[str, float]:
-        r"""Mass, volume, momentum, energies and extrema of the fluid.
-
-        Sums are exactly rounded (:mod:`sphvortex.core.exact_sum`), so they do
-        not depend on the order of the particles nor on the rank count.
-        """
-        s, rows = self.state, self._rows()
-        m, u, rho = s["m"][rows], s["u"][rows], s["rho"][rows]
-        p = self.eos.pressure(rho)
-        speed2 = np.sum(u * u, axis=1)
-        momentum = [m * u[:, a] for a in range(self.dim)]
-        ie_terms = m * self.eos.internal_energy(rho)
-        mass, volume, *mom, ke2, ie = self._sums([m, m / rho, *momentum, m * speed2, ie_terms])
-        ke = 0.5 * ke2
-        out = {"mass": mass, "volume": volume}
-        for a, axis in enumerate("xyz"[: self.dim]):
-            out[f"momentum_{axis}"] = mom[a]
-        out.update(
-            {
-                "kinetic_energy": ke,
-                "internal_energy": ie,
-                "energy": ke + ie,
-                "max_u": math.sqrt(self._extremum(speed2)),
-                "rho_min": self._extremum(rho, largest=False),
-                "rho_max": self._extremum(rho),
-                "p_min": self._extremum(p, largest=False),
-                "p_max": self._extremum(p),
-            }
-        )
-        return out
-
-    def open_diagnostics(self) -> dict[str, float]:
-        r"""Particle and mass bookkeeping of the open boundaries.
-
-        ``n_fluid``; per buffer ``{name}_n``, ``{name}_mass``, and the
-        cumulative counts and masses crossing it: ``_n_created``,
-        ``_n_in`` (entered the fluid) of an inflow, ``_n_out`` (left the
-        fluid), ``_n_removed`` of an outflow, with ``_mass_*`` alike;
-        ``n_created``, ``n_removed`` over all buffers; ``n_lost``, the
-        particles unaccounted for (initial total + created - removed -
-        present, 0 unless a particle vanished); ``n_outside``, fluid
-        particles on the buffer side of an open boundary (backflow); and
-        ``mass_in`` / ``mass_out``, the cumulative mass that entered and left
-        the fluid through all the openings.
-        """
-        out = {"n_fluid": int(self.n_particles)}
-        created = removed = 0
-        m_in = m_out = 0.0
-        n_outside = 0
-        for b in self._open:
-            out.update(b.diagnostics())
-            created += b.counts.get("n_created", 0)
-            removed += b.counts.get("n_removed", 0)
-            m_in += b.masses.get("mass_in", 0.0)
-            m_out += b.masses.get("mass_out", 0.0)
-            outside = b.normal_coord(self.state["x"]) > 0.0
-            if self._decomp is None:
-                n_outside += int(np.count_nonzero(outside))
-            else:
-                n_outside += self._decomp.owned_count(outside)
-        out["n_created"] = created
-        out["n_removed"] = removed
-        out["n_lost"] = self._n_total0 + created - removed - self._n_total()
-        out["n_outside"] = n_outside
-        out["mass_in"] = m_in
-        out["mass_out"] = m_out
-        return out
-
-    def loads(self, t) -> dict[str, float]:
-        r"""Force and moment of the fluid on every wall by (3-9), pressure and viscous parts.
-
-        Columns per wall with ``loads=True`` (prefixed ``name_`` unless the
-        wall's name is empty): ``fx``, ``fy``, ``moment`` (about the wall's
-        moving centre, counter-clockwise), the ``_pressure`` and
-        ``_viscous`` parts of ``fx`` and ``fy``, and
-        ``cd`` = :math:`F_x/(\tfrac12\rho_0U^2L)`, ``cl`` and their
-        ``_pressure`` and ``_friction`` (viscous) parts where the wall has a
-        reference velocity and length, and ``cd_background``/``cl_background``:
-        the part of the pressure loads due to the background pressure
-        :math:`p_0` alone (:meth:`_wall_load_totals`; zero for a closed
-        body in the continuum, a discretisation error here); also ``n_ghosts`` and
-        ``ghost_mls_fraction`` (nodes interpolated by MLS rather than
-        Shepard) and ``n_in_walls`` (fluid particles inside a solid).
-        """
-        s = self.state
-        self.rhs(t, s)
-        src = self._cache[6]
-        g = self.ghosts
-        nw = len(g.walls)
-        n_in = g.penetration(s["x"], t)[0]
-        mls_fraction = g.last_mls_fraction
-        tot = self._wall_load_totals(s, src, src["pr"])
-        background = np.zeros((nw, 3))
-        if self.eos.p0 != 0.0:
-            # the same sums with the gauge pressures p - p0: what p0 alone contributes
-            gauge = self._wall_load_totals(s, src, src["pr"] - self.eos.p0 / src["rho"] ** 2)
-            background = tot[:, :3] - gauge[:, :3]
-        if self._decomp is not None:
-            dc = self._decomp
-            n_in = dc.owned_count(g.penetration_mask(s["x"], t))
-            own_nodes = dc.owner(g.x) == self.comm.rank
-            n_mls = int(np.count_nonzero(src["ghost"]["mls"][own_nodes]))
-            mls_fraction = self.comm.allreduce_sum(n_mls) / len(g)
-        out = {}
-        for b, w in enumerate(g.walls):
-            if not w.loads:
-                continue
-            pre = f"{w.name}_" if w.name else ""
-            fp, fv = tot[b, :3], tot[b, 3:]
-            out[pre + "fx"] = float(fp[0] + fv[0])
-            out[pre + "fy"] = float(fp[1] + fv[1])
-            out[pre + "moment"] = float(fp[2] + fv[2])
-            out[pre + "fx_pressure"] = float(fp[0])
-            out[pre + "fy_pressure"] = float(fp[1])
-            out[pre + "fx_viscous"] = float(fv[0])
-            out[pre + "fy_viscous"] = float(fv[1])
-            if w.ref_velocity is not None and w.ref_length is not None:
-                q = 0.5 * self.eos.rho0 * w.ref_velocity**2 * w.ref_length
-                out[pre + "cd"] = out[pre + "fx"] / q
-                out[pre + "cl"] = out[pre + "fy"] / q
-                out[pre + "cd_pressure"] = float(fp[0]) / q
-                out[pre + "cd_friction"] = float(fv[0]) / q
-                out[pre + "cl_pressure"] = float(fp[1]) / q
-                out[pre + "cl_friction"] = float(fv[1]) / q
-                out[pre + "cd_background"] = float(background[b, 0]) / q
-                out[pre + "cl_background"] = float(background[b, 1]) / q
-        out["n_ghosts"] = len(g)
-        out["ghost_mls_fraction"] = float(mls_fraction)
-        out["n_in_walls"] = int(n_in)
-        return out
-
-    def _wall_load_totals(self, s, src, pr) -> np.ndarray:
-        r"""Loads (3-9) on every wall, shape (walls, 6), with the sources' :math:`p/\rho^2` ``pr``.
-
-        Pressure :math:`F_x, F_y, M_z`, then viscous. Summed exactly over the
-        particles, so the same on any rank count. :meth:`loads` calls it with
-        the pressures and again with the gauge pressures :math:`p - p_0`: a
-        uniform pressure exerts no net force on a closed body, but its
-        discrete sum over the fluid-ghost pairs does not vanish where the
-        particles are disordered, and the difference is reported as
-        ``cd_background``/``cl_background`` (it shrinks with resolution).
-        """
-        g = self.ghosts
-        n = s["x"].shape[0]
-        per = np.empty((n, len(g.walls), 6))
-        eq.wall_loads_2d(
-            self._kcode, self.kernel.sigma, self.h, self.rc**2, s["x"], s["u"], pr[:n], s["m"],
-            src["x"], src["u_visc"], src["m"], pr, src["n_real"], g.wall, g.centre,
-            src["offsets"], src["indices"], src["facs"], self.domain.period, self._visc, per,
-        )  # fmt: skip
-        mine = per[self._rows()]
-        cols = mine.reshape(len(mine), per.shape[1] * per.shape[2]).T
-        return np.array(self._sums(cols)).reshape(per.shape[1:])
-
-    def vorticity(self) -> np.ndarray:
-        r"""Vorticity :math:`\omega_z` of every fluid particle (2D), the SPH curl.
-
-        :func:`~sphvortex.sph.equations.vorticity_2d` over the sources of the
-        current state: the fluid, the open-boundary buffers and the ghosts
-        with their no-slip (viscous) velocity.
-        """
-        if self.dim != 2:
-            raise ConfigError("dim", f"got {self.dim}; the vorticity is computed in 2D only")
-        s = self.state
-        x = s["x"]
-        self.rhs(self._t, s)
-        src = self._cache[6]
-        if src is None:
-            offsets, indices = self._nl.get(x)
-            xs, us, vs = x, s["u"], s["m"] / s["rho"]
-        else:
-            offsets, indices = src["offsets"], src["indices"]
-            xs, us, vs = src["x"], src["u_visc"], src["m"] / src["rho"]
-        out = np.empty(x.shape[0])
-        eq.vorticity_2d(
-            self._kcode, self.kernel.sigma, self.h, self.rc**2, x, s["u"], xs, us, vs,
-            offsets, indices, self.domain.period, out,
-        )  # fmt: skip
-        return out
-
-    def fields(self, groups: dict, t: float, points: np.ndarray) -> dict[str, np.ndarray]:
-        r"""Velocity, pressure, density and vorticity at ``points`` from a snapshot.
-
-        Shepard-normalised kernel interpolation over the fluid and the
-        open-boundary buffers,
-
-        .. math:: f(x) = \frac{\sum_j V_j f_j W(x - x_j)}{\sum_j V_j W(x - x_j)},
-
-        the particle values of (2-23) smoothed once more; NaN where the kernel
-        sum is below half its bulk value (inside a solid, outside the fluid).
-        The vorticity is the snapshot's particle curl (:meth:`vorticity`).
-        """
-        names = ["fluid", *(b.name for b in self._open)]
-        parts = [groups[n] for n in names if n in groups and len(groups[n]["x"])]
-        xs = np.concatenate([np.asarray(g["x"]) for g in parts])
-        vs = np.concatenate([np.asarray(g["m"]) / np.asarray(g["rho"]) for g in parts])
-        cols = {
-            "u_x": np.concatenate([np.asarray(g["u"])[:, 0] for g in parts]),
-            "u_y": np.concatenate([np.asarray(g["u"])[:, 1] for g in parts]),
-            "p": np.concatenate([np.asarray(g["p"]) for g in parts]),
-            "rho": np.concatenate([np.asarray(g["rho"]) for g in parts]),
-        }
-        fluid = groups.get("fluid", {})
-        weights = {}
-        if "vorticity" in fluid:
-            # the curl is a fluid quantity (buffers carry none): normalised over the fluid
-            nf = len(fluid["x"])
-            cols["vorticity"] = np.concatenate(
-                [np.asarray(fluid["vorticity"]), np.zeros(len(xs) - nf)]
-            )
-            weights["vorticity"] = np.concatenate([np.ones(nf), np.zeros(len(xs) - nf)])
-        d = self.domain
-        out = kernel_interpolate(
-            points, xs, vs, cols, self.kernel, self.h,
-            lower=d.lower, upper=d.upper, periodic=d.periodic, weights=weights,
-        )  # fmt: skip
-        u = np.column_stack([out.pop("u_x"), out.pop("u_y")])
-        return {"u": u, **out}
-
-    def snapshot(self):
-        """Fluid, ghost and buffer arrays; on ranks, each rank's own rows (:class:`RankRows`).
-
-        The fluid rows carry their ``id`` and the ghost rows their ``index``
-        in the ghost layer, so a reader can put them in any order.
-        """
-        s = self.state
-        fluid = {
-            "x": s["x"], "u": s["u"], "rho": s["rho"], "p": self.eos.pressure(s["rho"]),
-            "m": s["m"], "V": s["m"] / s["rho"], "id": s["id"],
-        }  # fmt: skip
-        if self.dim == 2:
-            fluid["vorticity"] = self.vorticity()
-        if self._decomp is not None:
-            own = self._decomp.owned
-            fluid = {k: RankRows(v[own]) for k, v in fluid.items()}
-        out = {"fluid": fluid}
-        if self.ghosts is not None:
-            out["ghosts"] = self._ghost_snapshot()
-        for b in self._open:
-            # replicated: the same on every rank
-            out[b.name] = b.snapshot()
-        return out
-
-    def _ghost_snapshot(self) -> dict:
-        """The ghosts' arrays of a snapshot; on several ranks the nodes in this rank's slab."""
-        self.rhs(self._t, self.state)
-        g = self._cache[6]["ghost"]
-        gl = self.ghosts
-        out = {
-            "x": g["x"], "u": g["u"], "u_visc": g["u_visc"], "rho": g["rho"], "p": g["p"],
-            "node": gl.node, "wall": gl.wall, "index": np.arange(len(gl)), "V": gl.volume,
-        }  # fmt: skip
-        dc = self._decomp
-        if dc is None:
-            return out
-        # a node's values are exact on the rank whose slab holds the ghost
-        mine = dc.owner(g["x"]) == self.comm.rank
-        return {k: RankRows(v[mine]) for k, v in out.items()}
-
     def checkpoint_state(self):
         if self._decomp is not None:
             own = self._decomp.owned
@@ -1554,16 +901,15 @@ class DeltaPlus(Delta):
     def _carry_with_shift(self, t, dr) -> None:
         r"""Fields at the shifted positions to first order, :math:`f_i + \nabla f_i\cdot\delta r_i`.
 
-                Without it a shift moves a particle's velocity and density to a
-                place where the flow has others, a numerical transport of momentum
-                across the streamlines of order :math:`|\delta r|\,|
-        abla u|` per
-                step, largest in a boundary layer. The gradients are the
-                first-order MLS ones (:func:`~sphvortex.sph.equations.mls_interpolate_2d`)
-                of the end-of-step state, over the fluid, the buffers and the ghosts
-                (with their no-slip velocity, so the wall's shear is in the gradient);
-                the correction of Xu et al. (2009), a first-order form of the
-                consistent shifting of Sun et al. (2019).
+        Without it a shift moves a particle's velocity and density to a
+        place where the flow has others, a numerical transport of momentum
+        across the streamlines of order :math:`|\delta r|\,|\nabla u|` per
+        step, largest in a boundary layer. The gradients are the
+        first-order MLS ones (:func:`~sphvortex.sph.equations.mls_interpolate_2d`)
+        of the end-of-step state, over the fluid, the buffers and the ghosts
+        (with their no-slip velocity, so the wall's shear is in the gradient);
+        the correction of Xu et al. (2009), a first-order form of the
+        consistent shifting of Sun et al. (2019).
         """
         s = self.state
         x, u, rho, m = s["x"], s["u"], s["rho"], s["m"]
