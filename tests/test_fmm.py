@@ -22,7 +22,7 @@ import pytest
 
 from sphvortex.core.vortex_cores import core_factor, cores
 from sphvortex.errors import ConfigError
-from sphvortex.vortex import fmm
+from sphvortex.vortex import fmm, fmm_evaluate, fmm_tree
 from sphvortex.vortex.direct import biot_savart_direct
 from sphvortex.vortex.fmm import (
     BiotSavartFMM,
@@ -98,7 +98,7 @@ def test_fmm_matches_direct_sum(case, tol):
 @pytest.mark.parametrize("n", [1, 2, 1001])
 def test_tree_bounds_equal_numpy_min_max(n):
     x = np.random.default_rng(n).standard_normal((n, 2)) * [3.0, 1e-7] - [1.0, 2.0]
-    lo, hi = fmm._bounds(x)
+    lo, hi = fmm_tree._bounds(x)
     np.testing.assert_array_equal(lo, x.min(axis=0))
     np.testing.assert_array_equal(hi, x.max(axis=0))
 
@@ -142,7 +142,7 @@ def test_near_field_radius_bounds_kernel_difference(name):
 @nb.njit(cache=True, error_model="numpy")
 def _factors(kind, r2, sig, s_c, out, ref):
     for i in range(r2.size):
-        out[i] = fmm._near_factor(kind, r2[i], 1.0 / (sig * sig), sig, s_c)
+        out[i] = fmm_evaluate._near_factor(kind, r2[i], 1.0 / (sig * sig), sig, s_c)
         ref[i] = 2.0 * math.pi * core_factor(kind, r2[i], sig)
 
 
@@ -348,14 +348,14 @@ def test_a_tree_is_reused_across_two_sums_and_never_for_changed_points(monkeypat
     # a vortex-method stage: the vortices' sum, then the far wake's sum at the same points;
     # the second sum's target tree is the first's source tree (built once, not twice)
     built = []
-    real = fmm._Tree.__init__
+    real = fmm_tree._Tree.__init__
 
     def counting(self, x, leaf_size):
         built.append(len(x))
         real(self, x, leaf_size)
 
-    monkeypatch.setattr(fmm._Tree, "__init__", counting)
-    monkeypatch.setattr(fmm, "_recent_trees", [])
+    monkeypatch.setattr(fmm_tree._Tree, "__init__", counting)
+    monkeypatch.setattr(fmm_tree, "_recent_trees", [])
     rng = np.random.default_rng(8)
     x, g = rng.random((6000, 2)), rng.standard_normal(6000)
     far, gf = 30.0 + rng.random((200, 2)), rng.standard_normal(200)

@@ -395,61 +395,64 @@ def algebraic4_blob(r2, eps):
 GAUSSIAN2, GAUSSIAN4, ALGEBRAIC2, ALGEBRAICHO, ALGEBRAIC4 = range(5)
 
 
+#: the quantity a dispatch by kind evaluates: velocity factor, Green's function, blob
+FACTOR, STREAM, BLOB = range(3)
+
+
+@nb.njit(cache=True, inline="always")
+def _pick(what, factor, stream, blob, r2, eps):
+    # one of a core's three functions; inlined, so no compiled function takes a
+    # function argument (which numba could not cache)
+    if what == FACTOR:
+        return factor(r2, eps)
+    if what == STREAM:
+        return stream(r2, eps)
+    return blob(r2, eps)
+
+
+@nb.njit(cache=True, inline="always")
+def _by_kind(what, kind, r2, eps):
+    # quantity `what` of core number `kind`: the one table of kinds and their functions
+    if kind == GAUSSIAN2:
+        return _pick(what, gaussian2_factor, gaussian2_stream, gaussian2_blob, r2, eps)
+    if kind == GAUSSIAN4:
+        return _pick(what, gaussian4_factor, gaussian4_stream, gaussian4_blob, r2, eps)
+    if kind == ALGEBRAIC2:
+        return _pick(what, algebraic2_factor, algebraic2_stream, algebraic2_blob, r2, eps)
+    if kind == ALGEBRAICHO:
+        return _pick(what, algebraicho_factor, algebraicho_stream, algebraicho_blob, r2, eps)
+    return _pick(what, algebraic4_factor, algebraic4_stream, algebraic4_blob, r2, eps)
+
+
 @nb.njit(cache=True)
 def core_factor(kind, r2, eps):
     r"""Velocity factor :math:`q/(2\pi r^2)` of core number ``kind`` (see :attr:`Core.kind`)."""
-    if kind == GAUSSIAN2:
-        return gaussian2_factor(r2, eps)
-    if kind == GAUSSIAN4:
-        return gaussian4_factor(r2, eps)
-    if kind == ALGEBRAIC2:
-        return algebraic2_factor(r2, eps)
-    if kind == ALGEBRAICHO:
-        return algebraicho_factor(r2, eps)
-    return algebraic4_factor(r2, eps)
+    return _by_kind(FACTOR, kind, r2, eps)
 
 
 @nb.njit(cache=True)
 def core_stream(kind, r2, eps):
     r"""Regularized Green's function :math:`G_\varepsilon` of core number ``kind``."""
-    if kind == GAUSSIAN2:
-        return gaussian2_stream(r2, eps)
-    if kind == GAUSSIAN4:
-        return gaussian4_stream(r2, eps)
-    if kind == ALGEBRAIC2:
-        return algebraic2_stream(r2, eps)
-    if kind == ALGEBRAICHO:
-        return algebraicho_stream(r2, eps)
-    return algebraic4_stream(r2, eps)
+    return _by_kind(STREAM, kind, r2, eps)
 
 
 @nb.njit(cache=True)
 def core_blob(kind, r2, eps):
     r"""Vorticity blob :math:`\zeta_\varepsilon` of core number ``kind``."""
-    if kind == GAUSSIAN2:
-        return gaussian2_blob(r2, eps)
-    if kind == GAUSSIAN4:
-        return gaussian4_blob(r2, eps)
-    if kind == ALGEBRAIC2:
-        return algebraic2_blob(r2, eps)
-    if kind == ALGEBRAICHO:
-        return algebraicho_blob(r2, eps)
-    return algebraic4_blob(r2, eps)
+    return _by_kind(BLOB, kind, r2, eps)
 
 
 # ---- vectorized access ------------------------------------------------------
 @nb.njit(cache=True)
 def _map(what, kind, r2, eps, out):
     for i in range(r2.size):
-        if what == 0:
-            out[i] = core_factor(kind, r2[i], eps)
-        elif what == 1:
-            out[i] = core_stream(kind, r2[i], eps)
-        else:
-            out[i] = core_blob(kind, r2[i], eps)
+        out[i] = _by_kind(what, kind, r2[i], eps)
 
 
-def _apply(what, kind, r2, eps):
+def _apply(what, kind, r, eps):
+    # quantity `what` of core `kind` at the distances r (array_like)
+    r = np.asarray(r, dtype=np.float64)
+    r2 = r * r
     try:
         e = float(eps)
     except (TypeError, ValueError):
@@ -493,26 +496,23 @@ class Core:
     @classmethod
     def velocity_factor(cls, r, eps):
         r""":math:`q(r)/(2\pi r^2)` at distances ``r`` (array)."""
-        r = np.asarray(r, dtype=np.float64)
-        return _apply(0, cls.kind, r * r, eps)
+        return _apply(FACTOR, cls.kind, r, eps)
 
     @classmethod
     def q(cls, r, eps):
         r"""Circulation fraction :math:`q(r/\varepsilon)` of the blob inside radius ``r``."""
         r = np.asarray(r, dtype=np.float64)
-        return 2.0 * np.pi * r * r * _apply(0, cls.kind, r * r, eps)
+        return 2.0 * np.pi * r * r * _apply(FACTOR, cls.kind, r, eps)
 
     @classmethod
     def green(cls, r, eps):
         r"""Regularized Green's function :math:`G_\varepsilon(r)`."""
-        r = np.asarray(r, dtype=np.float64)
-        return _apply(1, cls.kind, r * r, eps)
+        return _apply(STREAM, cls.kind, r, eps)
 
     @classmethod
     def zeta(cls, r, eps):
         r"""Vorticity blob :math:`\zeta_\varepsilon(r)` (integrates to 1 over the plane)."""
-        r = np.asarray(r, dtype=np.float64)
-        return _apply(2, cls.kind, r * r, eps)
+        return _apply(BLOB, cls.kind, r, eps)
 
 
 @cores.register()

@@ -109,7 +109,8 @@ def biot_savart_direct(xs, gamma, sigma, targets=None, core: str = "gaussian-2")
     gamma : float or array_like, shape (n,)
         Circulations :math:`\Gamma_j`.
     sigma : float or array_like, shape (n,)
-        Core radii :math:`\sigma_j \ge 0` (0: singular point vortex).
+        Core radii :math:`\sigma_j \ge 0` (``eps`` of
+        :mod:`sphvortex.core.vortex_cores`; 0: the singular point vortex).
     targets : array_like, shape (m, 2), optional
         Evaluation points; default the sources themselves (then the
         :math:`j = i` term vanishes, as in (3-19)).

@@ -147,6 +147,14 @@ with one extra unknown :math:`\lambda_b` in the rows of body :math:`b`
 panels of each body (the angle a closed contour subtends at a point outside it
 is 0), so every :math:`\lambda_b` is a pure discretisation residual, as for
 one body.
+
+Layout
+------
+This module holds the bodies and the BIE (:class:`Panels`, :class:`BodySet`,
+:class:`WallSolution`); the closed-form panel integrals and exact sums are in
+:mod:`~sphvortex.vortex.panel_integrals`, the treecode in
+:mod:`~sphvortex.vortex.panel_tree`, and the contour checks, resampling and
+geometry queries in :mod:`~sphvortex.vortex.panel_geometry`.
 """
 
 from __future__ import annotations
@@ -154,433 +162,24 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba as nb
 import numpy as np
 import scipy.linalg
 
 from ..core.exact_sum import fsum
 from ..errors import ConfigError, check_int, check_positive
+from .panel_geometry import (
+    _first_crossing,
+    _nearest,
+    _points_array,
+    _points_array_any,
+    _target_cost,
+    _vector,
+    resample_polygon,
+)
+from .panel_integrals import NO_SHEET, ROTATION, SHEET, _exact_velocity, _influence
+from .panel_tree import panel_tree, tree_velocity
 
 __all__ = ["BodySet", "Panels", "WallSolution"]
-
-_INV2PI = 1.0 / (2.0 * math.pi)
-_INV4PI = 1.0 / (4.0 * math.pi)
-
-
-# ---- numba kernels -------------------------------------------------------------
-@nb.njit(cache=True, inline="always")
-def _panel_unit(x, y, ax, ay, tx, ty, L):
-    """Tangential and normal factors of the velocity of a unit sheet on one panel."""
-    dx = x - ax
-    dy = y - ay
-    xi = dx * tx + dy * ty
-    eta = dx * ty - dy * tx
-    ra2 = xi * xi + eta * eta
-    rb2 = (xi - L) * (xi - L) + eta * eta
-    if eta == 0.0 and 0.0 < xi < L:
-        # on the panel itself: the principal value (mean of the two sides)
-        th = 0.0
-    else:
-        th = math.atan2(eta * L, xi * (xi - L) + eta * eta)
-    return th * _INV2PI, math.log(rb2 / ra2) * _INV4PI
-
-
-@nb.njit(cache=True, inline="always")
-def _f_arg(u, v):
-    # antiderivative in u of atan2(v, u): u atan2(v, u) + (v/2) ln(u^2 + v^2)
-    s = u * u + v * v
-    if s == 0.0:
-        return 0.0
-    return u * math.atan2(v, u) + 0.5 * v * math.log(s)
-
-
-@nb.njit(cache=True)
-def _subtended(yx, yy, px, py, qx, qy):
-    # arg(y - q) - arg(y - p) in (-pi, pi]: minus the angle theta the panel p -> q
-    # subtends at y (theta > 0 on the outer side, where (t, n) is left-handed)
-    rax = yx - px
-    ray = yy - py
-    rbx = yx - qx
-    rby = yy - qy
-    return math.atan2(rax * rby - ray * rbx, rax * rbx + ray * rby)
-
-
-@nb.njit(cache=True)
-def _angle_integral(px, py, qx, qy, cx, cy, ex, ey, L):
-    """Integral over the segment c + s e (0 <= s <= L) of arg(y - q) - arg(y - p).
-
-    The angle is arg(y - q) - arg(y - p) (mod 2 pi); each arg is continuous
-    along the segment, so the integral is that of the two atan2 terms in the
-    segment's own frame, plus the constant multiple of 2 pi fixed at the
-    segment's midpoint.
-    """
-    u1 = (cx - px) * ex + (cy - py) * ey
-    v1 = -(cx - px) * ey + (cy - py) * ex
-    u2 = (cx - qx) * ex + (cy - qy) * ey
-    v2 = -(cx - qx) * ey + (cy - qy) * ex
-    val = (_f_arg(u2 + L, v2) - _f_arg(u2, v2)) - (_f_arg(u1 + L, v1) - _f_arg(u1, v1))
-    h = 0.5 * L
-    split = math.atan2(v2, u2 + h) - math.atan2(v1, u1 + h)
-    direct = _subtended(cx + h * ex, cy + h * ey, px, py, qx, qy)
-    m = round((direct - split) / (2.0 * math.pi))
-    return val + 2.0 * math.pi * m * L
-
-
-@nb.njit(cache=True, parallel=True)
-def _influence(a, b, t, L, out):
-    n = L.shape[0]
-    for i in nb.prange(n):
-        for k in range(n):
-            if k == i:
-                # along its own panel the PV vanishes; the interior limit is the jump -1/2
-                out[i, k] = -0.5 * L[i]
-            else:
-                # int_i t_i . V_k dsigma = -(1/2pi) int_k theta_i ds (reciprocity of the
-                # double integral; theta_i = angle panel i subtends = -(arg difference))
-                out[i, k] = _INV2PI * _angle_integral(
-                    a[i, 0], a[i, 1], b[i, 0], b[i, 1], a[k, 0], a[k, 1], t[k, 0], t[k, 1], L[k]
-                )
-
-
-@nb.njit(cache=True, parallel=True)
-def _sheet_velocity(a, t, L, g, x, out):
-    m = x.shape[0]
-    n = L.shape[0]
-    for i in nb.prange(m):
-        ux = 0.0
-        uy = 0.0
-        for k in range(n):
-            ft, fn = _panel_unit(x[i, 0], x[i, 1], a[k, 0], a[k, 1], t[k, 0], t[k, 1], L[k])
-            ux += g[k] * (ft * t[k, 0] + fn * t[k, 1])
-            uy += g[k] * (ft * t[k, 1] - fn * t[k, 0])
-        out[i, 0] = ux
-        out[i, 1] = uy
-
-
-@nb.njit(cache=True, inline="always")
-def _half_ulog(u, eta2):
-    # u ln(u^2 + eta^2), with the limit 0 at u = eta = 0
-    s = u * u + eta2
-    if s == 0.0:
-        return 0.0
-    return u * math.log(s)
-
-
-@nb.njit(cache=True, inline="always")
-def _patch_unit(x, y, ax, ay, tx, ty, L):
-    r""":math:`\int_k G(x - y)\,ds` of one panel, :math:`G = -\ln|x - y|/(2\pi)`."""
-    dx = x - ax
-    dy = y - ay
-    xi = dx * tx + dy * ty
-    eta = dx * ty - dy * tx
-    u1 = -xi
-    u2 = L - xi
-    e2 = eta * eta
-    th = 0.0
-    if eta != 0.0:
-        th = math.atan2(eta * L, xi * (xi - L) + e2)
-    # int_{u1}^{u2} (1/2) ln(u^2 + eta^2) du
-    p = 0.5 * (_half_ulog(u2, e2) - _half_ulog(u1, e2)) - L + eta * th
-    return -_INV2PI * p
-
-
-@nb.njit(cache=True, parallel=True)
-def _patch_velocity(a, t, L, omega0, x, out):
-    # u(x) = omega0 * sum_k t_k * int_k G(x - y) ds,  G = -(1/2pi) ln|x - y|
-    m = x.shape[0]
-    n = L.shape[0]
-    for i in nb.prange(m):
-        ux = 0.0
-        uy = 0.0
-        for k in range(n):
-            f = omega0 * _patch_unit(x[i, 0], x[i, 1], a[k, 0], a[k, 1], t[k, 0], t[k, 1], L[k])
-            ux += f * t[k, 0]
-            uy += f * t[k, 1]
-        out[i, 0] = ux
-        out[i, 1] = uy
-
-
-# ---- far field of the panels by a treecode ---------------------------------------------
-# Nodes are contiguous panel ranges, halved down to leaves of at most _LEAF panels; a node
-# whose vertices lie within R of its centre c acts, on a target with R/|z - c| <= _THETA,
-# through a truncated multipole series, and nearer targets open it (the exact panel
-# integrals at a leaf). A target then costs O(log N) panel-sized work instead of O(N).
-_LEAF = 8
-_THETA = 0.5
-
-
-@nb.njit(cache=True)
-def _node_moments(a, b, tc, w, nstart, nend, ncx, ncy, nrad, p, mom):
-    r"""Scaled moments :math:`\tilde a_n = R^{-n-1}\sum_k w_k\int_k(\zeta - c)^n ds`.
-
-    Along panel :math:`k`, :math:`ds = d\zeta/\tau_k`, so each integral is
-    :math:`R^{n+1}(w_b^{n+1} - w_a^{n+1})/((n+1)\tau_k)` in the scaled
-    coordinate :math:`w = (\zeta - c)/R`, :math:`|w| \le 1`.
-    """
-    for i in range(nstart.shape[0]):
-        c = complex(ncx[i], ncy[i])
-        inv = 1.0 / nrad[i]
-        for n in range(p):
-            mom[i, n] = 0.0
-        for k in range(nstart[i], nend[i]):
-            wa = (complex(a[k, 0], a[k, 1]) - c) * inv
-            wb = (complex(b[k, 0], b[k, 1]) - c) * inv
-            f = w[k] / tc[k]
-            pa = wa
-            pb = wb
-            for n in range(p):
-                mom[i, n] += f * (pb - pa) / (n + 1)
-                pa *= wa
-                pb *= wb
-
-
-@nb.njit(cache=True, inline="always")
-def _terms(x, log_tol, pmax):
-    # smallest p with x^p (1 + x)/(1 - x) <= tol: the dropped tail of the series relative
-    # to the node's own reference sum, sum |w| ds / |z - zeta| >= sum |w| L / (r + R)
-    if x <= 0.0:
-        return 1
-    p = math.ceil((log_tol - math.log((1.0 + x) / (1.0 - x))) / math.log(x))
-    return max(1, min(p, pmax))
-
-
-@nb.njit(cache=True, parallel=True)
-def _sheet_tree(a, t, L, g, nstart, nend, nleft, ncx, ncy, nrad, mom, log_tol, x, out):
-    m = x.shape[0]
-    pmax = mom.shape[1]
-    for i in nb.prange(m):
-        zx = x[i, 0]
-        zy = x[i, 1]
-        # depth-first in a fixed order (left child first): each target sums its nodes in
-        # the same order whatever the thread count
-        stack = np.empty(64, np.int64)
-        top = 0
-        stack[0] = 0
-        f = 0.0j
-        ux = 0.0
-        uy = 0.0
-        while top >= 0:
-            nd = stack[top]
-            top -= 1
-            dz = complex(zx - ncx[nd], zy - ncy[nd])
-            r = abs(dz)
-            if nrad[nd] <= _THETA * r:
-                p = _terms(nrad[nd] / r, log_tol, pmax)
-                rho = nrad[nd] / dz
-                s = mom[nd, p - 1]
-                for n in range(p - 2, -1, -1):
-                    s = s * rho + mom[nd, n]
-                f += s * rho
-            elif nleft[nd] < 0:
-                for k in range(nstart[nd], nend[nd]):
-                    ft, fn = _panel_unit(zx, zy, a[k, 0], a[k, 1], t[k, 0], t[k, 1], L[k])
-                    ux += g[k] * (ft * t[k, 0] + fn * t[k, 1])
-                    uy += g[k] * (ft * t[k, 1] - fn * t[k, 0])
-            else:
-                top += 1
-                stack[top] = nleft[nd] + 1
-                top += 1
-                stack[top] = nleft[nd]
-        # u_x - i u_y = f / (2 pi i)
-        out[i, 0] = ux + f.imag * _INV2PI
-        out[i, 1] = uy + f.real * _INV2PI
-
-
-@nb.njit(cache=True, parallel=True)
-def _patch_tree(a, t, L, omega0, nstart, nend, nleft, ncx, ncy, nrad, mx, my, log_tol, x, out):
-    # u = omega0 sum_k t_k int_k G ds, G = -ln|z - zeta|/(2 pi); about a node's centre
-    # int ln|z - zeta| ds = R Re[mu_0 ln(z - c) - sum_{n>=1} mu_n rho^n / n], rho = R/(z - c),
-    # with mu_n the moments of _node_moments (weights t_x in mx, t_y in my)
-    m = x.shape[0]
-    pmax = mx.shape[1] - 1
-    for i in nb.prange(m):
-        zx = x[i, 0]
-        zy = x[i, 1]
-        stack = np.empty(64, np.int64)
-        top = 0
-        stack[0] = 0
-        ux = 0.0
-        uy = 0.0
-        while top >= 0:
-            nd = stack[top]
-            top -= 1
-            dz = complex(zx - ncx[nd], zy - ncy[nd])
-            r = abs(dz)
-            if nrad[nd] <= _THETA * r:
-                p = _terms(nrad[nd] / r, log_tol, pmax)
-                rho = nrad[nd] / dz
-                sx = mx[nd, p] / p
-                sy = my[nd, p] / p
-                for n in range(p - 1, 0, -1):
-                    sx = sx * rho + mx[nd, n] / n
-                    sy = sy * rho + my[nd, n] / n
-                lr = math.log(r)
-                c = -omega0 * _INV2PI * nrad[nd]
-                ux += c * (mx[nd, 0].real * lr - (sx * rho).real)
-                uy += c * (my[nd, 0].real * lr - (sy * rho).real)
-            elif nleft[nd] < 0:
-                for k in range(nstart[nd], nend[nd]):
-                    f = omega0 * _patch_unit(zx, zy, a[k, 0], a[k, 1], t[k, 0], t[k, 1], L[k])
-                    ux += f * t[k, 0]
-                    uy += f * t[k, 1]
-            else:
-                top += 1
-                stack[top] = nleft[nd] + 1
-                top += 1
-                stack[top] = nleft[nd]
-        out[i, 0] = ux
-        out[i, 1] = uy
-
-
-@nb.njit(cache=True)
-def _segments_cross(p, q, r, s):
-    # proper intersection of segments pq and rs (shared end points excluded). An
-    # orientation within round-off of zero counts as collinear, not as a side: the
-    # panels of one straight oblique side are collinear, and their rounded cross
-    # products took either sign and read as crossings
-    tol = 1e-12 * (
-        (q[0] - p[0]) ** 2 + (q[1] - p[1]) ** 2 + (s[0] - r[0]) ** 2 + (s[1] - r[1]) ** 2
-    )
-    d1 = (q[0] - p[0]) * (r[1] - p[1]) - (q[1] - p[1]) * (r[0] - p[0])
-    d2 = (q[0] - p[0]) * (s[1] - p[1]) - (q[1] - p[1]) * (s[0] - p[0])
-    d3 = (s[0] - r[0]) * (p[1] - r[1]) - (s[1] - r[1]) * (p[0] - r[0])
-    d4 = (s[0] - r[0]) * (q[1] - r[1]) - (s[1] - r[1]) * (q[0] - r[0])
-    if abs(d1) <= tol or abs(d2) <= tol or abs(d3) <= tol or abs(d4) <= tol:
-        return False
-    return d1 * d2 < 0.0 and d3 * d4 < 0.0
-
-
-@nb.njit(cache=True)
-def _first_crossing(v):
-    n = v.shape[0]
-    for i in range(n):
-        for j in range(i + 2, n):
-            if i == 0 and j == n - 1:
-                continue
-            if _segments_cross(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]):
-                return i, j
-    return -1, -1
-
-
-@nb.njit(cache=True, parallel=True)
-def _nearest(a, t, L, x, kmin, dist, xim):
-    """Nearest panel, signed wall distance (< 0 inside) and mirror image of each point."""
-    n = L.shape[0]
-    for i in nb.prange(x.shape[0]):
-        best = np.inf
-        kb = 0
-        sb = 0.0
-        for k in range(n):
-            dx = x[i, 0] - a[k, 0]
-            dy = x[i, 1] - a[k, 1]
-            s = dx * t[k, 0] + dy * t[k, 1]
-            if s < 0.0:
-                s = 0.0
-            elif s > L[k]:
-                s = L[k]
-            ex = dx - s * t[k, 0]
-            ey = dy - s * t[k, 1]
-            d2 = ex * ex + ey * ey
-            if d2 < best:
-                best = d2
-                kb = k
-                sb = s
-        kmin[i] = kb
-        dx = x[i, 0] - a[kb, 0]
-        dy = x[i, 1] - a[kb, 1]
-        eta = dx * t[kb, 1] - dy * t[kb, 0]
-        if 0.0 < sb < L[kb]:
-            dist[i] = eta
-            # reflection across the panel's line (the flat-wall image)
-            xim[i, 0] = x[i, 0] - 2.0 * eta * t[kb, 1]
-            xim[i, 1] = x[i, 1] + 2.0 * eta * t[kb, 0]
-        else:
-            # nearest point is a vertex: the sign comes from the bisector normal there
-            if sb == 0.0:
-                kp = kb - 1 if kb > 0 else n - 1
-                vx = a[kb, 0]
-                vy = a[kb, 1]
-            else:
-                kp = kb + 1 if kb < n - 1 else 0
-                vx = a[kp, 0]
-                vy = a[kp, 1]
-            bx = t[kb, 1] + t[kp, 1]
-            by = -t[kb, 0] - t[kp, 0]
-            ex = x[i, 0] - vx
-            ey = x[i, 1] - vy
-            r = math.sqrt(ex * ex + ey * ey)
-            dist[i] = r if ex * bx + ey * by >= 0.0 else -r
-            # point reflection through the vertex (reflection across the tangent there)
-            xim[i, 0] = 2.0 * vx - x[i, 0]
-            xim[i, 1] = 2.0 * vy - x[i, 1]
-
-
-# ---- input helpers ---------------------------------------------------------------
-def _points_array(name, points) -> np.ndarray:
-    try:
-        p = np.asarray(points, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ConfigError(name, "allowed: an (n, 2) array of finite contour points") from None
-    if p.ndim != 2 or p.shape[1] != 2:
-        raise ConfigError(name, f"got shape {p.shape}; allowed: an (n, 2) array of contour points")
-    if not np.all(np.isfinite(p)):
-        raise ConfigError(name, "contains NaN or inf; allowed: finite floats")
-    if len(p) > 1 and np.array_equal(p[0], p[-1]):
-        p = p[:-1]  # a closed polyline may repeat its first point
-    if len(p) < 3:
-        raise ConfigError(name, f"got {len(p)} distinct points; allowed: at least 3")
-    return np.ascontiguousarray(p)
-
-
-def _vector(name, v, n=None):
-    try:
-        a = np.asarray(v, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ConfigError(name, "allowed: a 2-vector of finite floats") from None
-    if a.shape == (2,) and n is not None:
-        a = np.broadcast_to(a, (n, 2))
-    want = "(2,)" if n is None else f"(2,) or ({n}, 2)"
-    if (n is None and a.shape != (2,)) or (n is not None and a.shape != (n, 2)):
-        raise ConfigError(name, f"got shape {a.shape}; allowed: shape {want}")
-    if not np.all(np.isfinite(a)):
-        raise ConfigError(name, "contains NaN or inf; allowed: finite floats")
-    return np.ascontiguousarray(a)
-
-
-def resample_polygon(points, n: int) -> np.ndarray:
-    r"""Vertices of ``n`` panels on the closed polyline ``points``.
-
-    If ``n`` is at least the number of polyline edges, every original vertex
-    is kept (corners stay sharp) and each edge is split into a number of equal
-    panels proportional to its length (largest-remainder rounding, at least
-    one). Otherwise the polyline is resampled at ``n`` equal arc lengths,
-    which suits densely sampled smooth contours.
-    """
-    p = _points_array("points", points)
-    n = check_int("n", n, 3, 10**6)
-    q = np.roll(p, -1, axis=0)
-    seg = np.hypot(*(q - p).T)
-    if np.any(seg <= 0.0):
-        raise ConfigError("points", "two consecutive contour points coincide")
-    m = len(p)
-    if n >= m:
-        share = seg / seg.sum() * n
-        k = np.maximum(1, np.floor(share).astype(np.int64))
-        # largest remainder, deterministic tie-break by edge index
-        order = np.argsort(-(share - np.floor(share)), kind="stable")
-        i = 0
-        while k.sum() < n:
-            k[order[i % m]] += 1
-            i += 1
-        while k.sum() > n:
-            j = np.argmax(np.where(k > 1, k - share, -np.inf))
-            k[j] -= 1
-        out = [p[e] + (q[e] - p[e]) * (np.arange(k[e])[:, None] / k[e]) for e in range(m)]
-        return np.concatenate(out)
-    s = np.concatenate([[0.0], np.cumsum(seg)])
-    st = np.arange(n) * (s[-1] / n)
-    closed = np.vstack([p, p[:1]])
-    return np.column_stack([np.interp(st, s, closed[:, 0]), np.interp(st, s, closed[:, 1])])
 
 
 # ---- results ---------------------------------------------------------------------
@@ -958,28 +557,9 @@ class Panels:
         if not len(x):
             return out
         if tol == 0.0:
-            _sheet_velocity(self.start, self.tangent, self.length, g, x, out)
-            return out
-        tr = self._panel_tree()
-        pmax = _series_order(tol)
-        mom = np.empty((len(tr["start"]), pmax), np.complex128)
-        _node_moments(self.start, self.end, tr["tc"], g, *_geometry(tr), pmax, mom)
-        _sheet_tree(
-            self.start,
-            self.tangent,
-            self.length,
-            g,
-            tr["start"],
-            tr["end"],
-            tr["left"],
-            tr["cx"],
-            tr["cy"],
-            tr["rad"],
-            mom,
-            math.log(tol),
-            x,
-            out,
-        )
+            _exact_velocity(SHEET, self.start, self.tangent, self.length, g, 0.0, x, out)
+        else:
+            tree_velocity(SHEET, self, self._panel_tree(), g, x, tol, out)
         return out
 
     def rotation_velocity(self, omega: float, x, tol: float = 0.0) -> np.ndarray:
@@ -1005,32 +585,9 @@ class Panels:
             return out
         om2 = 2.0 * float(omega)
         if tol == 0.0:
-            _patch_velocity(self.start, self.tangent, self.length, om2, x, out)
-            return out
-        tr = self._panel_tree()
-        pmax = _series_order(tol)
-        geo = _geometry(tr)
-        mx = np.empty((len(tr["start"]), pmax + 1), np.complex128)
-        my = np.empty_like(mx)
-        _node_moments(self.start, self.end, tr["tc"], self.tangent[:, 0].copy(), *geo, pmax + 1, mx)
-        _node_moments(self.start, self.end, tr["tc"], self.tangent[:, 1].copy(), *geo, pmax + 1, my)
-        _patch_tree(
-            self.start,
-            self.tangent,
-            self.length,
-            om2,
-            tr["start"],
-            tr["end"],
-            tr["left"],
-            tr["cx"],
-            tr["cy"],
-            tr["rad"],
-            mx,
-            my,
-            math.log(tol),
-            x,
-            out,
-        )
+            _exact_velocity(ROTATION, self.start, self.tangent, self.length, NO_SHEET, om2, x, out)
+        else:
+            tree_velocity(ROTATION, self, self._panel_tree(), om2, x, tol, out)
         return out
 
     def induced_velocity(self, x, wall: WallSolution, tol: float = 0.0) -> np.ndarray:
@@ -1046,41 +603,10 @@ class Panels:
         return u
 
     def _panel_tree(self) -> dict[str, np.ndarray]:
-        """The treecode's nodes: contiguous panel ranges, children stored side by side."""
-        if self._tree is not None:
-            return self._tree
-        start, end, left = [0], [self.n], []
-        i = 0
-        while i < len(start):
-            a, b = start[i], end[i]
-            if b - a > _LEAF:
-                h = (a + b) // 2
-                left.append(len(start))
-                start += [a, h]
-                end += [h, b]
-            else:
-                left.append(-1)
-            i += 1
-        cx, cy, rad = [], [], []
-        for a, b in zip(start, end, strict=True):
-            v = np.vstack([self.start[a:b], self.end[a:b]])
-            # the bounding-box centre: near the chord midpoint of an arc, where the
-            # enclosing radius (and so the series length) is smallest
-            c = 0.5 * (v.min(axis=0) + v.max(axis=0))
-            cx.append(c[0])
-            cy.append(c[1])
-            rad.append(float(np.max(np.hypot(*(v - c).T))))
-        tr = {
-            "start": np.array(start, np.int64),
-            "end": np.array(end, np.int64),
-            "left": np.array(left, np.int64),
-            "cx": np.array(cx),
-            "cy": np.array(cy),
-            "rad": np.array(rad),
-            "tc": self.tangent[:, 0] + 1j * self.tangent[:, 1],
-        }
-        self._tree = tr
-        return tr
+        """The treecode's nodes (:func:`sphvortex.vortex.panel_tree.panel_tree`), built once."""
+        if self._tree is None:
+            self._tree = panel_tree(self.start, self.end, self.tangent)
+        return self._tree
 
     # ---- geometry queries -----------------------------------------------------------
     def nearest(self, x):
@@ -1414,39 +940,3 @@ def _tolerance(tol) -> float:
     if not (v == 0.0 or 1e-14 <= v <= 0.1):
         raise ConfigError("tol", f"got {tol!r}; allowed: 0 or a number in [1e-14, 0.1]")
     return v
-
-
-def _series_order(tol: float) -> int:
-    # terms for the worst accepted ratio R/r = _THETA (see _terms)
-    th = _THETA
-    return math.ceil(math.log(tol * (1.0 - th) / (1.0 + th)) / math.log(th))
-
-
-def _geometry(tr):
-    return tr["start"], tr["end"], tr["cx"], tr["cy"], tr["rad"]
-
-
-@nb.njit(cache=True)
-def _target_cost(x, cx, cy, R, out):
-    # the model of Panels.target_cost, 1 + 23 max(0, 1 - s/R)^2, s clipped at 0
-    for i in range(x.shape[0]):
-        dx = x[i, 0] - cx
-        dy = x[i, 1] - cy
-        # sqrt, not hypot: less than half the time, and the model needs no overflow guard
-        c = min(max(1.0 - (math.sqrt(dx * dx + dy * dy) - R) / R, 0.0), 1.0)
-        out[i] = 1.0 + 23.0 * c * c
-
-
-def _points_array_any(name, x) -> np.ndarray:
-    """``x`` as an (m, 2) float64 array (m may be 0)."""
-    try:
-        a = np.asarray(x, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ConfigError(name, "allowed: an (m, 2) array of finite floats") from None
-    if a.ndim == 1 and a.shape == (2,):
-        a = a[None, :]
-    if a.ndim != 2 or a.shape[1] != 2:
-        raise ConfigError(name, f"got shape {a.shape}; allowed: an (m, 2) array")
-    if not np.all(np.isfinite(a)):
-        raise ConfigError(name, "contains NaN or inf; allowed: finite floats")
-    return np.ascontiguousarray(a)

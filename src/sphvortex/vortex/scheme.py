@@ -125,6 +125,15 @@ Kelvin bookkeeping (released and dropped circulation), the bound sheet of the
 current state, the last released sheet and its :math:`\Delta t_d`, the time
 owed to the next Stokes step, the previous impulse and the wall vorticity,
 so a restarted run is bit-identical.
+
+Layout: this module holds the parameters, the velocity (3-14) with the BIE
+(3-15), the step, the loads and the restart; the model draws on
+:mod:`~sphvortex.vortex.direct_sums` (the numba kernels of the near-wall
+correction and the direct sum), :class:`~sphvortex.vortex.body_motion.BodyMotion`
+(start law and symmetry-breaking pulse, :math:`U_r(t)`, :math:`\Omega(t)`),
+:class:`~sphvortex.vortex.far_wake.FarWake` (the wake cut and the merged far
+wake) and :class:`~sphvortex.vortex.observation.Observation` (diagnostics,
+probes, wall data, fields, snapshots).
 """
 
 from __future__ import annotations
@@ -132,25 +141,29 @@ from __future__ import annotations
 import math
 import time
 
-import numba as nb
 import numpy as np
 
 from ..core.exact_sum import fsum
 from ..core.model import Model
 from ..core.parallel import map_range, map_rows
-from ..core.vortex_cores import GAUSSIAN2, GAUSSIAN4, core_factor, cores
+from ..core.vortex_cores import GAUSSIAN2, GAUSSIAN4, cores
 from ..errors import ConfigError, check_int
 from ..errors import check_real as _real
 from . import loads
+from .body_motion import PERTURBATIONS, STARTS, BodyMotion
 from .diffusion import LambOseenGrid, diffusion_schemes
+from .direct_sums import (
+    _biot_savart,
+    _direct_fallback,  # noqa: F401 (re-exported: tests import it from here)
+    _near_wall_correction,
+)
+from .far_wake import FarWake
 from .fmm import near_field_radius
+from .observation import _BODY_COLUMNS, _LOAD_COLUMNS, Observation
 from .panels import BodySet, Panels, WallSolution
 from .sheet import sheet_from_wall
 
 __all__ = ["VortexMethod"]
-
-PERTURBATIONS = ("none", "rotation", "translation")
-STARTS = ("impulsive", "smooth")
 
 # substeps whose wall time accumulates in VortexMethod.timings
 TIMED = ("bie", "velocity", "diffusion", "loads")
@@ -178,83 +191,7 @@ _SCALARS = (
 )
 
 
-@nb.njit(cache=True, parallel=True)
-def _near_wall_correction(kind, a, b, t, L, xq, wq, x, g, sig, dc, out):
-    r"""Exchange, for vortex–panel pairs closer than ``dc``, the quadrature for the exact mean.
-
-    ``out[k]`` already holds :math:`\frac{1}{\Delta s_k}\sum_q w_q\,t_k\cdot u(x_{kq})`
-    with :math:`u` the regularized sum over all vortices; for each vortex within
-    ``dc`` of panel :math:`k` its Gauss-point term is replaced by the exact panel
-    mean of the point kernel, :math:`\theta_k(x_j)/(2\pi\Delta s_k)` (the angle
-    the panel subtends).
-    """
-    nq = wq.shape[1]
-    dc2 = dc * dc
-    for k in nb.prange(a.shape[0]):
-        acc = 0.0
-        for j in range(x.shape[0]):
-            dx = x[j, 0] - a[k, 0]
-            dy = x[j, 1] - a[k, 1]
-            s = min(max(dx * t[k, 0] + dy * t[k, 1], 0.0), L[k])
-            ex = dx - s * t[k, 0]
-            ey = dy - s * t[k, 1]
-            if ex * ex + ey * ey > dc2:
-                continue
-            rax = a[k, 0] - x[j, 0]
-            ray = a[k, 1] - x[j, 1]
-            rbx = b[k, 0] - x[j, 0]
-            rby = b[k, 1] - x[j, 1]
-            exact = math.atan2(rax * rby - ray * rbx, rax * rbx + ray * rby) / (2.0 * math.pi)
-            quad = 0.0
-            for m in range(nq):
-                qx = xq[k, m, 0] - x[j, 0]
-                qy = xq[k, m, 1] - x[j, 1]
-                r2 = qx * qx + qy * qy
-                if r2 > 0.0:
-                    quad += wq[k, m] * core_factor(kind, r2, sig) * (qx * t[k, 1] - qy * t[k, 0])
-            acc += g[j] * (exact - quad)
-        out[k] += acc / L[k]
-
-
-@nb.njit(cache=True, parallel=True)
-def _direct_sum(kind, xt, xs, gs, sig, u):
-    for i in nb.prange(xt.shape[0]):
-        ux = 0.0
-        uy = 0.0
-        for j in range(xs.shape[0]):
-            dx = xt[i, 0] - xs[j, 0]
-            dy = xt[i, 1] - xs[j, 1]
-            r2 = dx * dx + dy * dy
-            if r2 > 0.0:
-                f = gs[j] * core_factor(kind, r2, sig)
-                ux -= f * dy
-                uy += f * dx
-        u[i, 0] = ux
-        u[i, 1] = uy
-
-
-def _direct_fallback(
-    xs, gamma, sigma, targets=None, core="gaussian-2", tol=1e-6, method="auto", comm=None
-):
-    """Direct (3-19) with the signature of :func:`sphvortex.vortex.fmm.biot_savart`."""
-    xs = np.ascontiguousarray(xs, dtype=np.float64)
-    xt = xs if targets is None else np.ascontiguousarray(targets, dtype=np.float64)
-    u = np.zeros((len(xt), 2))
-    _direct_sum(cores.get(core, "core").kind, xt, xs, np.asarray(gamma, float), sigma, u)
-    return u
-
-
-def _biot_savart():
-    # the fast sum is swapped in here only; the private direct sum stands in while the
-    # fast-multipole module cannot be imported (it is developed alongside)
-    try:
-        from .fmm import biot_savart
-    except ImportError:  # pragma: no cover - depends on the sibling module's state
-        return _direct_fallback
-    return biot_savart
-
-
-class VortexMethod(Model):
+class VortexMethod(Observation, FarWake, BodyMotion, Model):
     r"""Hybrid Eulerian–Lagrangian viscous vortex method (Section 3.2).
 
     Parameters
@@ -580,41 +517,6 @@ class VortexMethod(Model):
             self.sc["impulse_x"], self.sc["impulse_y"] = ix, iy
             self._ihist = np.array([[0.0, ix, iy]])
 
-    # ---- body motion --------------------------------------------------------------
-    def _pulse(self, kind: str, t: float) -> tuple[float, float]:
-        """Value and rate of the symmetry-breaking pulse of ``kind`` at ``t``."""
-        if self.pert != kind or not (self.t0 <= t <= self.t0 + self.tau_p):
-            return 0.0, 0.0
-        w = math.pi / self.tau_p
-        return self.om0 * math.sin(w * (t - self.t0)), self.om0 * w * math.cos(w * (t - self.t0))
-
-    def omega_at(self, t: float) -> float:
-        r"""Body rotation rate :math:`\Omega(t)` of the symmetry-breaking pulse."""
-        return self._pulse("rotation", t)[0]
-
-    def omega_dot_at(self, t: float) -> float:
-        r""":math:`\dot\Omega(t)`."""
-        return self._pulse("rotation", t)[1]
-
-    def _ramp(self, t: float) -> tuple[float, float]:
-        r""":math:`s(t)` and :math:`\dot s(t)` of the start."""
-        if self.start == "impulsive" or t >= self.t_a:
-            return 1.0, 0.0
-        if t <= 0.0:
-            return 0.0, 0.0
-        w = 0.5 * math.pi / self.t_a
-        return math.sin(w * t) ** 2, w * math.sin(2.0 * w * t)
-
-    def stream_at(self, t: float) -> np.ndarray:
-        r"""Free stream relative to the body, :math:`U_r(t) = u_\infty s(t) - V(t)\,e_y`."""
-        s = self._ramp(t)[0]
-        return np.array([self.u_inf[0] * s, self.u_inf[1] * s - self._pulse("translation", t)[0]])
-
-    def stream_dot_at(self, t: float) -> np.ndarray:
-        r""":math:`\dot U_r(t)`."""
-        ds = self._ramp(t)[1]
-        return np.array([self.u_inf[0] * ds, self.u_inf[1] * ds - self._pulse("translation", t)[1]])
-
     @property
     def kelvin(self):
         """Circulation passed to Kelvin's condition: initial plus all ever released.
@@ -642,25 +544,6 @@ class VortexMethod(Model):
         if t is not None and len(self.far["gamma"]):
             u = u + self.far_velocity(t, x if targets is None else targets)
         return u
-
-    def far_positions(self) -> np.ndarray:
-        """Positions of the merged far-wake elements (those of the RK4 stage being evaluated)."""
-        return self.far["x"] if self._xf_stage is None else self._xf_stage
-
-    def far_velocity(self, t: float, targets) -> np.ndarray:
-        r"""Velocity the merged far wake induces at ``targets`` at time ``t``.
-
-        Biot–Savart with the Gaussian core of radius ``far_cell``/2: the
-        elements are clouds a cell wide, and the targets next to the cut do
-        not see point vortices.
-        """
-        targets = np.asarray(targets, dtype=np.float64)
-        if len(self.far["gamma"]) == 0 or len(targets) == 0:
-            return np.zeros((len(targets), 2))
-        return _biot_savart()(
-            self.far_positions(), self.far["gamma"], 0.5 * self.far_cell, targets=targets,
-            core="gaussian-2", tol=self.fmm_tol, method=self.method, comm=self.comm,
-        )  # fmt: skip
 
     @property
     def _sheet_tol(self) -> float:
@@ -868,63 +751,6 @@ class VortexMethod(Model):
             self._update_loads(t, dt, cycle_end=self.k == 1 or (step + 2) % self.k == 0)
             self.timings["loads"] += time.perf_counter() - t0
 
-    def _cut_wake(self, x, g, area, ids, t):
-        r"""Remove the vortices beyond ``wake_cut`` downstream; account their circulation.
-
-        For the impulse route the removed vortices are carried on with the free
-        stream, :math:`x_k(t) = x_k(t_k) + u_\infty (t - t_k)`: their impulse
-        :math:`\sum_k\Gamma_k (y_k(t), -x_k(t))` is the stored
-        :math:`A + \Gamma_c (u_{\infty,y} t, -u_{\infty,x} t)`, so removing them
-        is no jump in :math:`I`, and their drift adds
-        :math:`-\rho\,\Gamma_c\,(u_{\infty,y}, -u_{\infty,x})` to the force. (Far-wake
-        vortices travel a little slower than the stream: a small error, visible
-        as the difference between the two load routes.) With several bodies the
-        distance is measured from the centre of the body farthest downstream.
-        """
-        e = self.u_inf / np.hypot(*self.u_inf)
-        if self.multi:
-            # measured from the body farthest downstream
-            c = max((B.center for B in self.bodies), key=lambda v: float(v @ e))
-        else:
-            c = self.panels.center
-        far = (x - c) @ e > self.wake_cut
-        if not np.any(far):
-            return x, g, area, ids
-        gf, xf = g[far], x[far]
-        ux, uy = self.u_inf
-        if self.far_wake == "merged":
-            self._merge_far(xf, gf, t)
-        self.sc["dropped"] += fsum(gf)
-        self.sc["cut_gamma"] += fsum(gf)
-        self.sc["cut_ix"] += fsum(gf * (xf[:, 1] - uy * t))
-        self.sc["cut_iy"] -= fsum(gf * (xf[:, 0] - ux * t))
-        keep = ~far
-        return (
-            np.ascontiguousarray(x[keep]),
-            np.ascontiguousarray(g[keep]),
-            np.ascontiguousarray(area[keep]),
-            np.ascontiguousarray(ids[keep]),
-        )
-
-    def _merge_far(self, xf, gf, t):
-        """Merge the cut vortices per sign and cell into far-wake elements (see ``far_wake``)."""
-        cell = np.floor(xf / self.far_cell).astype(np.int64)
-        sign = (gf > 0).astype(np.int64)
-        keys = np.column_stack([cell, sign])
-        uniq, inv = np.unique(keys, axis=0, return_inverse=True)
-        inv = inv.reshape(-1)
-        gam = np.bincount(inv, weights=gf, minlength=len(uniq))
-        ok = gam != 0.0
-        cx = np.bincount(inv, weights=gf * xf[:, 0], minlength=len(uniq))
-        cy = np.bincount(inv, weights=gf * xf[:, 1], minlength=len(uniq))
-        with np.errstate(invalid="ignore", divide="ignore"):
-            pos = np.column_stack([cx / gam, cy / gam])[ok]
-        f = self.far
-        self.far = {
-            "x": np.concatenate([f["x"], pos]),
-            "gamma": np.concatenate([f["gamma"], gam[ok]]),
-        }
-
     def _rk4(self, t, dt, x, g):
         if len(x) == 0:
             return x
@@ -1064,267 +890,6 @@ class VortexMethod(Model):
         """The nominal step: the diffusion grid is tied to it."""
         return self.dt
 
-    # ---- observation ------------------------------------------------------------------
-    @property
-    def n_particles(self) -> int:
-        return len(self.state["x"])
-
-    def check_finite(self) -> str | None:
-        """``x`` or ``gamma`` if it holds a NaN or inf (random-walk cell areas are NaN)."""
-        for k in ("x", "gamma"):
-            if not np.all(np.isfinite(self.state[k])):
-                return k
-        return None
-
-    def body_circulation(self) -> float:
-        r"""Circulation of the body, :math:`\sum_k g_k\Delta s_k + 2A\Omega` (0 without body)."""
-        if self.panels is None or self.wall is None:
-            return 0.0
-        P = self.panels
-        return fsum(self.wall.g * P.length) + 2.0 * P.area * self.wall.omega
-
-    def body_circulations(self) -> np.ndarray:
-        r"""Circulation :math:`\sum_{k\in b} g_k\Delta s_k + 2A_b\Omega` of every body.
-
-        Kelvin's condition per body makes it minus :attr:`kelvin` (what each body
-        has released) to round-off.
-        """
-        if self.panels is None or self.wall is None:
-            return np.zeros(len(self.bodies))
-        if not self.multi:
-            return np.array([self.body_circulation()])
-        return self.panels.circulations(self.wall.g)
-
-    def diagnostics(self, t: float) -> dict[str, float]:
-        """Vortex count, total circulation, loads by both routes, moments."""
-        x, g = self.state["x"], self.state["gamma"]
-        fluid = fsum(g)
-        pos = g > 0
-        gp = fsum(g[pos])
-        with np.errstate(invalid="ignore", divide="ignore"):
-            om = g / self.state["area"]
-        row = {
-            "n_vortices": len(g),
-            # fluid + body + dropped: Kelvin's theorem keeps it at its initial value
-            "circulation": fluid + self.sc["dropped"] + self.body_circulation(),
-            "circulation_fluid": fluid,
-            "circulation_dropped": self.sc["dropped"],
-            "n_far_wake": len(self.far["gamma"]),
-            **self._loads,
-            "omega_max": float(np.max(np.abs(om))) if len(g) else 0.0,
-            "angular_impulse": fsum(g * (x[:, 0] ** 2 + x[:, 1] ** 2)),
-            "moment_x": fsum(g * x[:, 0]),
-            "moment_y": fsum(g * x[:, 1]),
-            "moment_xx": fsum(g * x[:, 0] ** 2),
-            "moment_xy": fsum(g * x[:, 0] * x[:, 1]),
-            "moment_yy": fsum(g * x[:, 1] ** 2),
-            "centroid_pos_x": fsum(g[pos] * x[pos, 0]) / gp if gp > 0 else math.nan,
-            "centroid_pos_y": fsum(g[pos] * x[pos, 1]) / gp if gp > 0 else math.nan,
-        }
-        if self.multi:
-            for name, cb, rb in zip(
-                self.panels.names, self.body_circulations(), self.kelvin, strict=True
-            ):
-                row[f"{name}_circulation"] = float(cb)
-                row[f"{name}_released"] = float(rb)
-        if self.probes is not None:
-            u = self.probe_velocity(t)
-            p = self.probe_pressure(t, u) if self.probe_pressure_on else None
-            for k in range(len(u)):
-                row[f"probe{k}_u"], row[f"probe{k}_v"] = float(u[k, 0]), float(u[k, 1])
-                if p is not None:
-                    row[f"probe{k}_p"] = float(p[k])
-        return row
-
-    @property
-    def _pressure_solver(self):
-        # the double-layer matrix depends on the shapes only: factorised once
-        s = getattr(self, "_dirichlet", None)
-        if s is None and self.panels is not None:
-            from .pressure import DirichletExterior
-
-            s = self._dirichlet = DirichletExterior(self.panels)
-        return s
-
-    def field_pressure(self, t, points, x, g, wall_g=None, wall_p=None, **kw) -> np.ndarray:
-        r"""Pressure :math:`p - p_\infty` at ``points`` (:func:`.pressure.pressure`).
-
-        The wall data are the wall-stress route's :math:`p_w` (3-21), (3-22) of
-        the state (``wall_p``, per panel, any constant per body; None or NaN: a
-        steady slip wall, as at an impulsive start before the first step); the
-        frame term :math:`\dot U_r(t)` and the body rotation :math:`\Omega(t)`
-        are taken at ``t``. Keywords go to
-        :func:`~sphvortex.vortex.pressure.pressure` (``u_vortices``,
-        ``u_points``, ``tol``, ``method``). NaN inside the bodies.
-        """
-        from . import pressure
-
-        with_body = self.panels is not None and wall_g is not None
-        p, _ = pressure.pressure(
-            points,
-            x,
-            g,
-            self.sigma,
-            self.core,
-            self.panels if with_body else None,
-            wall_g,
-            self.stream_at(t),
-            stream_rate=self.stream_dot_at(t),
-            wall_pressure=wall_p,
-            omega=self.omega_at(t),
-            rho=self.rho,
-            solver=self._pressure_solver if with_body else None,
-            **kw,
-        )
-        return p
-
-    def probe_pressure(self, t: float, u_probes=None) -> np.ndarray:
-        r"""Pressure :math:`p - p_\infty` at the probes for the current state.
-
-        The velocity of every vortex (3-14) is one more fast sum over the
-        particles (the Bernoulli source :math:`B_\omega` needs it); the sums at
-        the probes are direct, the Bernoulli source at the panels' midpoints and
-        the wall velocity use the fast sums (``fmm_tol``).
-        """
-        x, g = self.state["x"], self.state["gamma"]
-        uj = np.zeros((0, 2))
-        if len(x):
-            uj = self.stream_at(t) + self._vortex_velocity(x, g, t=t)
-            if self.panels is not None and self.wall is not None:
-                uj = uj + self.panels.induced_velocity(x, self.wall, self._sheet_tol)
-        if u_probes is None:
-            u_probes = self.probe_velocity(t)
-        wall = self.wall if self.panels is not None else None
-        return self.field_pressure(
-            t,
-            self.probes,
-            x,
-            g,
-            None if wall is None else wall.g,
-            getattr(self, "_p", None),
-            u_vortices=uj,
-            u_points=u_probes,
-            tol=self.fmm_tol,
-        )
-
-    def probe_velocity(self, t: float) -> np.ndarray:
-        """Velocity (3-14) at the probes for the current state (direct sums: few targets)."""
-        x, g = self.state["x"], self.state["gamma"]
-        u = np.tile(self.stream_at(t), (len(self.probes), 1))
-        if len(x):
-            u += _biot_savart()(
-                x, g, self.sigma, targets=self.probes, core=self.core, method="direct"
-            )
-        u += self.far_velocity(t, self.probes)
-        if self.panels is not None and self.wall is not None:
-            u += self.panels.induced_velocity(self.probes, self.wall)
-        return u
-
-    def wall_data(self) -> dict[str, np.ndarray] | None:
-        """Wall arrays: midpoints, angle, bound sheet, last released sheet, Cp, vorticity.
-
-        With several bodies the arrays run over all panels, body after body, with
-        ``body`` the body index of each panel; the angle and :math:`C_p` are
-        those of each body on its own (about its centre, the front of each body
-        at :math:`C_p = 1`).
-        """
-        if self.panels is None:
-            return None
-        if self.multi:
-            return self._wall_data_bodies()
-        P = self.panels
-        p = getattr(self, "_p", None)
-        if p is None or not math.isfinite(self.speed):
-            theta = np.mod(np.arctan2(*(P.midpoint - P.center).T[::-1]), 2 * math.pi)
-            cp = np.full(P.n, math.nan)
-        else:
-            theta, cp = loads.pressure_coefficient(P, p, self.rho, self.speed, self.u_inf)
-        return {
-            "x": P.midpoint.copy(),
-            "theta": theta,
-            "g": self.wall.g.copy(),
-            "gamma": np.array(self.sheet),
-            "cp": cp,
-            "omega": np.array(self.omega_wall),
-        }
-
-    def _wall_data_bodies(self) -> dict[str, np.ndarray]:
-        p = getattr(self, "_p", None)
-        theta, cp = [], []
-        for P, sl in zip(self.bodies, self._slices, strict=True):
-            if p is None or not math.isfinite(self.speed):
-                theta.append(np.mod(np.arctan2(*(P.midpoint - P.center).T[::-1]), 2 * math.pi))
-                cp.append(np.full(P.n, math.nan))
-            else:
-                th, c = loads.pressure_coefficient(P, p[sl], self.rho, self.speed, self.u_inf)
-                theta.append(th)
-                cp.append(c)
-        return {
-            "x": self.panels.midpoint.copy(),
-            "theta": np.concatenate(theta),
-            "g": self.wall.g.copy(),
-            "gamma": np.array(self.sheet),
-            "cp": np.concatenate(cp),
-            "omega": np.array(self.omega_wall),
-            "body": self.panels.body.copy(),
-        }
-
-    def fields(self, groups: dict, t: float, points: np.ndarray) -> dict[str, np.ndarray]:
-        r"""Velocity (3-14), vorticity, pressure and :math:`C_p` at ``points``.
-
-        From a snapshot's particles and bound sheet (:mod:`sphvortex.vortex.fields`);
-        inside a body the velocity is the rigid motion (zero at rest; during a
-        rotation pulse the interior vorticity :math:`2\Omega` is included) and the
-        vorticity that of the vortices only. ``p`` is :math:`p - p_\infty` from
-        the Bernoulli function (:mod:`sphvortex.vortex.pressure`), with the
-        snapshot's wall :math:`C_p` (the wall-stress route) as wall data, NaN
-        inside the bodies; ``cp`` is :math:`(p - p_\infty)/(\tfrac12\rho U^2)`.
-        """
-        from . import fields
-
-        part = groups.get("particles", {})
-        x = part.get("x", np.zeros((0, 2)))
-        g = part.get("gamma", np.zeros(0))
-        wall = groups.get("wall", {})
-        u = fields.velocity(
-            points,
-            x,
-            g,
-            self.sigma,
-            self.core,
-            self.panels if "g" in wall else None,
-            wall.get("g"),
-            self.stream_at(t),
-            tol=self.fmm_tol,
-        )
-        om = self.omega_at(t)
-        if om and "g" in wall and not self.multi:
-            # a rotating body's interior vorticity 2 Omega, as in the probes' velocity
-            u = u + self.panels.rotation_velocity(om, points, self.fmm_tol)
-        out = {"u": u, "omega": fields.vorticity(points, x, g, self.sigma, self.core)}
-        wall_p = None
-        if "cp" in wall and math.isfinite(self.speed):
-            # the stored Cp is the wall route's pressure up to a constant, which the field fixes
-            wall_p = 0.5 * self.rho * self.speed**2 * np.asarray(wall["cp"], dtype=np.float64)
-        out["p"] = self.field_pressure(
-            t, points, x, g, wall.get("g"), wall_p, u_points=u, tol=self.fmm_tol
-        )
-        if math.isfinite(self.speed):
-            out["cp"] = out["p"] / (0.5 * self.rho * self.speed**2)
-        return out
-
-    def snapshot(self) -> dict[str, dict[str, np.ndarray]]:
-        st = self.state
-        with np.errstate(invalid="ignore", divide="ignore"):
-            om = st["gamma"] / st["area"]
-        out = {"particles": {"x": st["x"], "gamma": st["gamma"], "id": st["id"], "omega": om}}
-        w = self.wall_data()
-        if w is not None:
-            out["wall"] = w
-        if len(self.far["gamma"]):
-            out["far_wake"] = {"x": self.far["x"], "gamma": self.far["gamma"]}
-        return out
-
     # ---- restart -----------------------------------------------------------------------
     def checkpoint_state(self) -> dict[str, np.ndarray]:
         st = self.state
@@ -1378,20 +943,6 @@ class VortexMethod(Model):
                 self._ihist = np.array(data["impulse_history"], dtype=np.float64).reshape(-1, 3)
             else:  # a checkpoint written before the history was kept
                 self._ihist = np.array([[self._t, self.sc["impulse_x"], self.sc["impulse_y"]]])
-
-
-_LOAD_COLUMNS = (
-    "cd",
-    "cl",
-    "cd_pressure",
-    "cd_friction",
-    "cl_pressure",
-    "cl_friction",
-    "cd_impulse",
-    "cl_impulse",
-)
-# per body (prefixed by the body's name) with several bodies: the wall-stress route only
-_BODY_COLUMNS = ("cd", "cl", "cd_pressure", "cd_friction", "cl_pressure", "cl_friction")
 
 
 # ---- input checks ---------------------------------------------------------------------
