@@ -2,12 +2,21 @@
 
 from __future__ import annotations
 
+import numba as nb
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from sphvortex.core.parallel import SERIAL, map_range, map_rows, partition, rows_of
+from sphvortex.core.parallel import (
+    SERIAL,
+    PrangeLoop,
+    map_range,
+    map_rows,
+    partition,
+    prange_loop,
+    rows_of,
+)
 
 
 @settings(max_examples=200, deadline=None)
@@ -31,6 +40,29 @@ def test_partition_of_uniform_rows_is_even():
     assert list(partition(np.ones(10), 3)) == [0, 4, 7, 10]
     lo, hi, counts = rows_of(SERIAL, 17)
     assert (lo, hi, list(counts)) == (0, 17, [17])
+
+
+@prange_loop(chunksize=8)
+def _cubes(x, out):
+    for i in nb.prange(x.shape[0]):
+        s = 0.0
+        for j in range(x.shape[0]):
+            s += (x[i] - x[j]) ** 3
+        out[i] = s
+
+
+def test_prange_loop_compiles_a_threaded_and_a_serial_twin_with_the_same_bits():
+    assert isinstance(_cubes, PrangeLoop)
+    assert _cubes.parallel.targetoptions.get("parallel") is True
+    assert not _cubes.serial.targetoptions.get("parallel")
+    # numba's cache does not key on the options: the twins need their own entries
+    names = {f._cache._cache_file._index_name for f in (_cubes.parallel, _cubes.serial)}
+    assert len(names) == 2
+    x = np.random.default_rng(0).random(300)
+    out = [np.empty(300), np.empty(300)]
+    _cubes(True, x, out[0])
+    _cubes(False, x, out[1])
+    assert np.array_equal(out[0], out[1])
 
 
 def test_serial_map_rows_is_the_function():

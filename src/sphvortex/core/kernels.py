@@ -161,24 +161,26 @@ class Kernel:
     code : int
         Index of ``shape`` in :data:`SHAPES` (-1 for a shape outside it):
         what compiled pair loops take, through :func:`shape_by_code`.
+
+    Notes
+    -----
+    A subclass sets ``name``, ``support``, ``h_over_dx`` and, per dimension,
+    ``_sigma`` (dim -> :math:`\sigma_d`) and ``_shapes`` (dim -> shape).
     """
 
     name = "kernel"
     support = 0.0
     h_over_dx = 1.0
     _sigma: dict[int, float] = {}
+    _shapes: dict = {}
 
     def __init__(self, dim: int = 2):
         if dim not in (1, 2, 3):
             raise ConfigError("dim", f"got {dim}; allowed: 1, 2 or 3")
         self.dim = dim
         self.sigma = self._sigma[dim]
-        self.shape = self._shape(dim)
+        self.shape = self._shapes[dim]
         self.code = next((k for k, fn in enumerate(SHAPES) if fn is self.shape), -1)
-
-    @staticmethod
-    def _shape(dim):
-        raise NotImplementedError
 
     def __repr__(self):
         return f"{type(self).__name__}(dim={self.dim})"
@@ -249,9 +251,7 @@ class Gaussian(Kernel):
         3: 1.0 / (4.0 * math.pi * (0.25 * math.sqrt(math.pi) * math.erf(3.0) - 10.5 * _E9)),
     }
 
-    @staticmethod
-    def _shape(dim):
-        return gaussian_shape
+    _shapes = dict.fromkeys((1, 2, 3), gaussian_shape)
 
 
 @kernels.register()
@@ -269,9 +269,7 @@ class WendlandC2(Kernel):
     h_over_dx = 1.3
     _sigma = {1: 5.0 / 8.0, 2: 7.0 / (4.0 * math.pi), 3: 21.0 / (16.0 * math.pi)}
 
-    @staticmethod
-    def _shape(dim):
-        return wendland_c2_1d_shape if dim == 1 else wendland_c2_shape
+    _shapes = {1: wendland_c2_1d_shape, 2: wendland_c2_shape, 3: wendland_c2_shape}
 
 
 @kernels.register()
@@ -283,9 +281,7 @@ class CubicSpline(Kernel):
     h_over_dx = 1.3
     _sigma = {1: 2.0 / 3.0, 2: 10.0 / (7.0 * math.pi), 3: 1.0 / math.pi}
 
-    @staticmethod
-    def _shape(dim):
-        return cubic_spline_shape
+    _shapes = dict.fromkeys((1, 2, 3), cubic_spline_shape)
 
 
 @kernels.register()
@@ -300,9 +296,7 @@ class QuinticSpline(Kernel):
     h_over_dx = 1.0
     _sigma = {1: 1.0 / 120.0, 2: 7.0 / (478.0 * math.pi), 3: 1.0 / (120.0 * math.pi)}
 
-    @staticmethod
-    def _shape(dim):
-        return quintic_spline_shape
+    _shapes = dict.fromkeys((1, 2, 3), quintic_spline_shape)
 
 
 def get_kernel(name: str, dim: int) -> Kernel:

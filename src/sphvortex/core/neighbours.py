@@ -102,6 +102,19 @@ def _stencil(c, n, periodic):
     return first, last - first + 1
 
 
+@nb.njit(cache=True, inline="always")
+def _min_image(d, periodic, half, length):
+    # Minimum image of the separation d along one axis, by the sign of the raw
+    # difference (not by the image cell), so that it is the same float
+    # arithmetic as a brute-force search.
+    if periodic:
+        if d > half:
+            return d - length
+        if d < -half:
+            return d + length
+    return d
+
+
 @nb.njit(cache=True)
 def _wrap(x3, lower, length, periodic):
     for i in range(x3.shape[0]):
@@ -190,27 +203,9 @@ def _scan(xt, torder, xs, sidx, start, lower, inv, nc, periodic, length, r2max, 
                     else:
                         break
                     for s in range(s_lo, s_hi):
-                        # Minimum image by the sign of the raw difference (not
-                        # by the image cell), so that it is the same float
-                        # arithmetic as a brute-force search.
-                        d0 = x0 - xs[s, 0]
-                        if p0:
-                            if d0 > h0:
-                                d0 -= l0
-                            elif d0 < -h0:
-                                d0 += l0
-                        d1 = x1 - xs[s, 1]
-                        if p1:
-                            if d1 > h1:
-                                d1 -= l1
-                            elif d1 < -h1:
-                                d1 += l1
-                        d2 = x2 - xs[s, 2]
-                        if p2:
-                            if d2 > h2:
-                                d2 -= l2
-                            elif d2 < -h2:
-                                d2 += l2
+                        d0 = _min_image(x0 - xs[s, 0], p0, h0, l0)
+                        d1 = _min_image(x1 - xs[s, 1], p1, h1, l1)
+                        d2 = _min_image(x2 - xs[s, 2], p2, h2, l2)
                         r2 = d0 * d0 + d1 * d1 + d2 * d2
                         # Branch-free accept: about a third of the candidates
                         # are accepted, a branch on it would mispredict often.
@@ -240,12 +235,7 @@ def _resolve(xt, xs, sidx, buf, offsets, periodic, length, first_axis, xij, rij)
             if geometry:
                 r2 = 0.0
                 for a in range(3):
-                    d = xt[i, a] - xs[s, a]
-                    if periodic[a]:
-                        if d > 0.5 * length[a]:
-                            d -= length[a]
-                        elif d < -0.5 * length[a]:
-                            d += length[a]
+                    d = _min_image(xt[i, a] - xs[s, a], periodic[a], 0.5 * length[a], length[a])
                     r2 += d * d
                     if a >= first_axis:
                         xij[o + k, a - first_axis] = d

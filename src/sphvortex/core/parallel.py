@@ -16,12 +16,17 @@ whichever rank owns it, so the assembled array is bitwise the serial one.
 Shares come from :func:`partition`, a deterministic split of a weight array
 into contiguous pieces, computed identically on every rank from replicated
 data (no communication).
+
+Within a rank the pair loops run on threads (numba's ``prange``);
+:func:`prange_loop` compiles one such loop both threaded and serial, for
+problems too small to wake the thread pool (:data:`SERIAL_PAIRS`).
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import types
 
 import numpy as np
 
@@ -396,3 +401,82 @@ def map_range(comm, fn, n: int, weights=None) -> np.ndarray:
         return fn(0, n)
     lo, hi, counts = rows_of(comm, n, weights)
     return comm.allgather_rows(fn(lo, hi), counts)
+
+
+# ---------------------------------------------------------------- threads
+
+#: Up to this many candidate pairs (the sum of the squared group sizes of a
+#: direct sum, N = 512 for one group) the mean-field pair loops run serially:
+#: waking the thread pool costs tens of microseconds on an idle machine but
+#: milliseconds on a loaded one, as much as the 2-10 ms these pairs take on
+#: one core.
+SERIAL_PAIRS = 262144
+
+
+class PrangeLoop:
+    """One numba loop over ``prange``, compiled threaded and serial.
+
+    Calling it with ``parallel`` true runs :attr:`parallel` (``parallel=True``,
+    inside ``numba.parallel_chunksize(chunksize)`` if one is given), else
+    :attr:`serial` (``parallel=False``, where ``prange`` is ``range``). Both
+    compile the same Python source with the same options otherwise, and
+    without fastmath LLVM keeps the order of every floating-point operation,
+    so they give the same bits; each iteration must write its own elements
+    only (no reductions across iterations).
+
+    Parameters
+    ----------
+    fn : function
+        The loop, a plain Python function using ``numba.prange``.
+    chunksize : int, optional
+        Iterations per chunk of the dynamically scheduled threaded loop.
+
+    Attributes
+    ----------
+    parallel, serial : numba dispatcher
+        The two compilations, both ``cache=True``.
+    """
+
+    def __init__(self, fn, chunksize: int | None = None):
+        import numba as nb
+
+        self.__wrapped__ = fn
+        self.__doc__ = fn.__doc__
+        self.chunksize = chunksize
+        self.parallel = nb.njit(cache=True, parallel=True)(fn)
+        # numba's cache keys an entry on the function's file, qualified name and
+        # bytecode, not on the compile options: the serial twin needs a name of
+        # its own, or the two would load each other's machine code
+        self.serial = nb.njit(cache=True)(_renamed(fn, "_serial"))
+
+    def __call__(self, parallel: bool, *args):
+        if not parallel:
+            return self.serial(*args)
+        if self.chunksize is None:
+            return self.parallel(*args)
+        import numba as nb
+
+        with nb.parallel_chunksize(self.chunksize):
+            return self.parallel(*args)
+
+    def __repr__(self) -> str:
+        return f"PrangeLoop({self.__wrapped__.__qualname__})"
+
+
+def prange_loop(fn=None, *, chunksize: int | None = None):
+    """Decorator: ``fn`` as a :class:`PrangeLoop`, called ``loop(parallel, *args)``."""
+    if fn is None:
+        return lambda f: PrangeLoop(f, chunksize)
+    return PrangeLoop(fn, chunksize)
+
+
+def _renamed(fn, suffix: str):
+    """A copy of the function ``fn`` whose name and qualified name end in ``suffix``."""
+    copy = types.FunctionType(
+        fn.__code__, fn.__globals__, fn.__name__ + suffix, fn.__defaults__, fn.__closure__
+    )
+    copy.__qualname__ = fn.__qualname__ + suffix
+    copy.__kwdefaults__ = fn.__kwdefaults__
+    copy.__doc__ = fn.__doc__
+    copy.__module__ = fn.__module__
+    return copy

@@ -62,46 +62,46 @@ def _unit(word):
 
 
 @nb.njit(cache=True, parallel=True)
-def _normals(seed, step, stream, ids, ncols, out):
-    nblocks = (ncols + 1) // 2
-    for i in nb.prange(ids.shape[0]):
-        pid = np.uint64(ids[i])
-        for b in range(nblocks):
-            w0, w1, _, _ = philox4x64(
-                pid, np.uint64(step), np.uint64(stream), np.uint64(b), np.uint64(seed), np.uint64(0)
-            )
-            # Box–Muller on two independent uniforms gives two normals
-            r = np.sqrt(-2.0 * np.log(_unit(w0)))
-            th = 2.0 * np.pi * _unit(w1)
-            j = 2 * b
-            out[i, j] = r * np.cos(th)
-            if j + 1 < ncols:
-                out[i, j + 1] = r * np.sin(th)
+def _draws(seed, step, stream, ids, ncols, normal, out):
+    """Row ``i`` of ``out``: ``ncols`` draws of particle ``ids[i]``, normal or uniform.
 
-
-@nb.njit(cache=True, parallel=True)
-def _uniforms(seed, step, stream, ids, ncols, out):
-    nblocks = (ncols + 3) // 4
+    Block ``b`` of a particle is the Philox block of counter
+    ``(id, step, stream, b)`` and key ``(seed, 0)``; it gives two normals
+    (Box–Muller on its first two words) or four uniforms.
+    """
+    nblocks = (ncols + 1) // 2 if normal else (ncols + 3) // 4
     for i in nb.prange(ids.shape[0]):
         pid = np.uint64(ids[i])
         for b in range(nblocks):
             w = philox4x64(
                 pid, np.uint64(step), np.uint64(stream), np.uint64(b), np.uint64(seed), np.uint64(0)
             )
-            for q in range(4):
-                j = 4 * b + q
-                if j < ncols:
-                    out[i, j] = _unit(w[q])
+            if normal:
+                # Box–Muller on two independent uniforms gives two normals
+                r = np.sqrt(-2.0 * np.log(_unit(w[0])))
+                th = 2.0 * np.pi * _unit(w[1])
+                j = 2 * b
+                out[i, j] = r * np.cos(th)
+                if j + 1 < ncols:
+                    out[i, j + 1] = r * np.sin(th)
+            else:
+                for q in range(4):
+                    j = 4 * b + q
+                    if j < ncols:
+                        out[i, j] = _unit(w[q])
 
 
-def _check(seed, step, stream, ids):
+def _sample(seed, step, stream, ids, ncols, normal):
+    """Checked arguments through :func:`_draws`."""
     for name, v in (("seed", seed), ("step", step), ("stream", stream)):
         if int(v) < 0:
             raise ValueError(f"{name} must be >= 0, got {v}")
     ids = np.ascontiguousarray(ids, dtype=np.int64)
     if ids.size and ids.min() < 0:
         raise ValueError("particle ids must be >= 0")
-    return ids
+    out = np.empty((ids.shape[0], ncols))
+    _draws(int(seed), int(step), int(stream), ids, int(ncols), normal, out)
+    return out
 
 
 def normal(seed: int, step: int, ids, ncols: int = 1, stream: int = 0) -> np.ndarray:
@@ -122,18 +122,12 @@ def normal(seed: int, step: int, ids, ncols: int = 1, stream: int = 0) -> np.nda
     -------
     ndarray, shape (len(ids), ncols)
     """
-    ids = _check(seed, step, stream, ids)
-    out = np.empty((ids.shape[0], ncols))
-    _normals(int(seed), int(step), int(stream), ids, int(ncols), out)
-    return out
+    return _sample(seed, step, stream, ids, ncols, True)
 
 
 def uniform(seed: int, step: int, ids, ncols: int = 1, stream: int = 0) -> np.ndarray:
     """Uniform draws in (0, 1), one row per particle id (see :func:`normal`)."""
-    ids = _check(seed, step, stream, ids)
-    out = np.empty((ids.shape[0], ncols))
-    _uniforms(int(seed), int(step), int(stream), ids, int(ncols), out)
-    return out
+    return _sample(seed, step, stream, ids, ncols, False)
 
 
 def sample_seed(seed: int, stream: int) -> np.random.Generator:

@@ -75,6 +75,7 @@ import numba as nb
 import numpy as np
 
 from ..core.model import Model
+from ..core.parallel import SERIAL_PAIRS, prange_loop
 from ..core.vortex_cores import core_blob, core_factor, core_stream, cores
 from ..errors import ConfigError, SimulationError
 
@@ -192,75 +193,48 @@ def _rate_one(kind, i, x, g, eps, radius):
     return max(rmax, 0.5 * w)
 
 
-# The same per-target functions run in a prange loop and, for small problems
-# where waking the thread pool costs more than the pairs, in a plain loop:
-# without fastmath LLVM keeps the order of every floating-point operation, so
-# both give the same bits (tests/test_point_vortex.py checks it).
-@nb.njit(cache=True, parallel=True)
-def _induced_par(kind, xt, xs, gs, eps, radius, skip_self, u):
+# Threaded for large problems, serial for small ones (SERIAL_PAIRS): one
+# source compiled both ways gives the same bits (core.parallel.PrangeLoop;
+# tests/test_point_vortex.py checks it).
+@prange_loop
+def _induced_loop(kind, xt, xs, gs, eps, radius, skip_self, u):
     for i in nb.prange(xt.shape[0]):
         ux, uy = _induced_one(kind, xt[i, 0], xt[i, 1], xs, gs, eps, radius, i if skip_self else -1)
         u[i, 0] = ux
         u[i, 1] = uy
 
 
-@nb.njit(cache=True)
-def _induced_ser(kind, xt, xs, gs, eps, radius, skip_self, u):
-    for i in range(xt.shape[0]):
-        ux, uy = _induced_one(kind, xt[i, 0], xt[i, 1], xs, gs, eps, radius, i if skip_self else -1)
-        u[i, 0] = ux
-        u[i, 1] = uy
-
-
-@nb.njit(cache=True, parallel=True)
-def _energy_par(kind, x, g, eps, radius, out):
+@prange_loop
+def _energy_loop(kind, x, g, eps, radius, out):
     for i in nb.prange(x.shape[0]):
         out[i] = _energy_one(kind, i, x, g, eps, radius)
 
 
-@nb.njit(cache=True)
-def _energy_ser(kind, x, g, eps, radius, out):
-    for i in range(x.shape[0]):
-        out[i] = _energy_one(kind, i, x, g, eps, radius)
-
-
-@nb.njit(cache=True, parallel=True)
-def _rates_par(kind, x, g, eps, radius, out):
+@prange_loop
+def _rates_loop(kind, x, g, eps, radius, out):
     for i in nb.prange(x.shape[0]):
         out[i] = _rate_one(kind, i, x, g, eps, radius)
-
-
-@nb.njit(cache=True)
-def _rates_ser(kind, x, g, eps, radius, out):
-    for i in range(x.shape[0]):
-        out[i] = _rate_one(kind, i, x, g, eps, radius)
-
-
-#: up to this many pairs (N = 512) the kernels run serially: waking the thread
-#: pool costs tens of microseconds on an idle machine but milliseconds on a
-#: loaded one, as much as the 2-10 ms these pairs take on one core
-SERIAL_PAIRS = 262144
 
 
 def _induced(kind, xt, xs, gs, eps, radius, skip_self, u, parallel=None):
     """Velocity at targets ``xt`` from sources ``(xs, gs)`` into ``u``; see :func:`_induced_one`."""
     if parallel is None:
         parallel = xt.shape[0] * xs.shape[0] > SERIAL_PAIRS
-    (_induced_par if parallel else _induced_ser)(kind, xt, xs, gs, eps, radius, skip_self, u)
+    _induced_loop(parallel, kind, xt, xs, gs, eps, radius, skip_self, u)
 
 
 def _pair_energy(kind, x, g, eps, radius, out, parallel=None):
     """Per-particle interaction energies into ``out`` (see :func:`_energy_one`)."""
     if parallel is None:
         parallel = x.shape[0] ** 2 > SERIAL_PAIRS
-    (_energy_par if parallel else _energy_ser)(kind, x, g, eps, radius, out)
+    _energy_loop(parallel, kind, x, g, eps, radius, out)
 
 
 def _rates(kind, x, g, eps, radius, out, parallel=None):
     """Per-particle rotation rates into ``out`` (see :func:`_rate_one`)."""
     if parallel is None:
         parallel = x.shape[0] ** 2 > SERIAL_PAIRS
-    (_rates_par if parallel else _rates_ser)(kind, x, g, eps, radius, out)
+    _rates_loop(parallel, kind, x, g, eps, radius, out)
 
 
 class PointVortex(Model):

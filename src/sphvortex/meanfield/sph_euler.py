@@ -100,8 +100,9 @@ import numpy as np
 
 from ..core.kernels import get_kernel, shape_by_code
 from ..core.model import Model
+from ..core.parallel import prange_loop
 from ..errors import ConfigError
-from .vlasov import group_offsets, pairing
+from .vlasov import ParticleGroups, pairing
 
 #: Right-hand sides: the paper's (2-26) and the energy-conserving (3-5).
 FORMS = ("2-26", "3-5")
@@ -258,12 +259,10 @@ def _pressure_factor(rho, alpha, symmetric):
     return rho**alpha / (alpha + 2.0) if symmetric else rho**alpha
 
 
-# The same per-target functions run in a prange loop and, for small problems
-# where waking the thread pool costs more than the pairs (milliseconds on a
-# loaded machine), in a plain loop: without fastmath LLVM keeps the order of
-# every floating-point operation, so both give the same bits.
-@nb.njit(cache=True, parallel=True)
-def _sph_sums_par(
+# Threaded for large ensembles, serial for small ones (core.parallel.SERIAL_PAIRS):
+# one source compiled both ways, the same bits (core.parallel.PrangeLoop).
+@prange_loop(chunksize=_CHUNK)
+def _sph_sums(
     x, m, group, offsets, order, xs, eps, kid, shape, sigma, support, wall, has_wall, alpha,
     symmetric, self_term, rho, acc,
 ):  # fmt: skip
@@ -298,37 +297,6 @@ def _sph_sums_par(
 
 
 @nb.njit(cache=True)
-def _sph_sums_ser(
-    x, m, group, offsets, order, xs, eps, kid, shape, sigma, support, wall, has_wall, alpha,
-    symmetric, self_term, rho, acc,
-):  # fmt: skip
-    """Serial twin of :func:`_sph_sums_par`, bit for bit the same."""
-    n, dim = x.shape
-    two_pass = alpha != 0.0
-    f0, _ = _shape(kid, shape, 0.0)
-    pfac = np.ones(n)
-    if two_pass:
-        for i in range(n):
-            rho[i] = _target_density(
-                i, x, m, group, offsets, order, xs, eps, kid, shape, sigma, support, wall,
-                has_wall, self_term, f0,
-            )  # fmt: skip
-            pfac[i] = _pressure_factor(rho[i], alpha, symmetric)
-    for i in range(n):
-        r, a0, a1, a2 = _target_force(
-            i, x, m, group, offsets, order, xs, eps, kid, shape, sigma, support, wall, has_wall,
-            self_term, f0, two_pass, symmetric, pfac,
-        )  # fmt: skip
-        if not two_pass:
-            rho[i] = r
-        acc[i, 0] = a0
-        if dim > 1:
-            acc[i, 1] = a1
-        if dim > 2:
-            acc[i, 2] = a2
-
-
-@nb.njit(cache=True)
 def _density_at(
     points, x, m, order, xs, lo, hi, h, kid, shape, sigma, support, wall, has_wall, out
 ):
@@ -344,13 +312,7 @@ def _density_at(
         out[i] = wfac * r
 
 
-#: Up to this many candidate pairs (the sum of the squared group sizes) the
-#: sums run serially: waking the thread pool costs tens of microseconds on an
-#: idle machine but milliseconds on a loaded one.
-SERIAL_PAIRS = 262144
-
-
-class SPHEuler(Model):
+class SPHEuler(ParticleGroups, Model):
     r"""The SPH models (2-22), (2-26) and (3-5) of the isentropic Euler system (2-1).
 
     Parameters
@@ -407,7 +369,7 @@ class SPHEuler(Model):
         if v.size != x.size:
             raise ConfigError("v", f"velocities must have the shape of x {x.shape}, got {v.shape}")
         v = np.ascontiguousarray(v.reshape(x.shape))
-        self.offsets = group_offsets(offsets, n)
+        self._set_groups(offsets, n)
         mass = np.asarray(mass, dtype=np.float64)
         if mass.ndim > 1 or (mass.ndim == 1 and mass.size != n):
             raise ConfigError("mass", f"must be a number or have shape ({n},), got {mass.shape}")
@@ -433,29 +395,14 @@ class SPHEuler(Model):
         self.wall = None if wall is None else float(wall)
         if self.wall is not None and np.any(x[:, 0] < self.wall):
             raise ConfigError("wall", f"all particles must start at x_1 >= {self.wall}")
-        self.group = np.repeat(np.arange(self.n_groups, dtype=np.int64), np.diff(self.offsets))
-        #: run the pair sums in a prange loop (``False``: serial; same bits)
-        self.parallel = int(np.sum(np.diff(self.offsets) ** 2)) > SERIAL_PAIRS
         self.state = {"x": x, "v": v, "id": np.arange(n, dtype=np.int64)}
         self._cache: tuple | None = None
 
     # ---- structure -----------------------------------------------------
     @property
-    def dim(self) -> int:
-        return self.state["x"].shape[1]
-
-    @property
-    def n_groups(self) -> int:
-        return self.offsets.size - 1
-
-    @property
     def symmetric(self) -> bool:
         """Whether the right-hand side is (3-5) (Hamiltonian for every α)."""
         return self.params["form"] == "3-5"
-
-    def group_slice(self, k: int) -> slice:
-        """Particles of group ``k``."""
-        return slice(int(self.offsets[k]), int(self.offsets[k + 1]))
 
     # ---- physics -------------------------------------------------------
     def sums(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -477,11 +424,7 @@ class SPHEuler(Model):
             k.support, 0.0 if self.wall is None else self.wall, self.wall is not None,
             self.alpha, self.symmetric, bool(self.params["self_density"]), rho, acc,
         )  # fmt: skip
-        if self.parallel:
-            with nb.parallel_chunksize(_CHUNK):
-                _sph_sums_par(*args)
-        else:
-            _sph_sums_ser(*args)
+        _sph_sums(self.parallel, *args)
         self._cache = (x, rho, acc)
         return rho, acc
 

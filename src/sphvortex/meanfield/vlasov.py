@@ -87,6 +87,7 @@ import numpy as np
 from scipy.special import ndtri
 
 from ..core.model import Model
+from ..core.parallel import SERIAL_PAIRS, prange_loop
 from ..errors import ConfigError
 from ..registry import Registry
 
@@ -280,6 +281,36 @@ def pairing(x, v, weights, offsets, names) -> dict[str, np.ndarray]:
     return out
 
 
+class ParticleGroups:
+    """Ensembles of the mean-field particle models (:class:`Vlasov`, :class:`.SPHEuler`).
+
+    Particles ``offsets[k]:offsets[k+1]`` form the independent system ``k``
+    (see Ensembles above); positions are ``state["x"]``, shape ``(N, d)``.
+    """
+
+    def _set_groups(self, offsets, n: int) -> None:
+        """Set ``offsets`` (validated), ``group`` (each particle's system) and ``parallel``."""
+        self.offsets = group_offsets(offsets, n)
+        sizes = np.diff(self.offsets)
+        self.group = np.repeat(np.arange(sizes.size, dtype=np.int64), sizes)
+        #: run the pair sums in a prange loop (``False``: serial; same bits)
+        self.parallel = int(np.sum(sizes**2)) > SERIAL_PAIRS
+
+    @property
+    def dim(self) -> int:
+        """Space dimension :math:`d`."""
+        return self.state["x"].shape[1]
+
+    @property
+    def n_groups(self) -> int:
+        """Number of independent systems."""
+        return self.offsets.size - 1
+
+    def group_slice(self, k: int) -> slice:
+        """Particles of group ``k``."""
+        return slice(int(self.offsets[k]), int(self.offsets[k + 1]))
+
+
 # ------------------------------------------------------------- pair sums
 
 
@@ -320,11 +351,10 @@ def _target_force(i, x, w, group, offsets, pid, func, amp, scale, rc2):
     return a0, a1, a2, e
 
 
-# The same per-target function runs in a prange loop and, for small systems
-# where waking the thread pool costs more than the pairs (milliseconds on a
-# loaded machine), in a plain loop; without fastmath both give the same bits.
-@nb.njit(cache=True, parallel=True)
-def _vlasov_forces_par(x, w, group, offsets, pid, func, amp, scale, rc2, acc, epot):
+# Threaded for large ensembles, serial for small ones (see SERIAL_PAIRS):
+# one source compiled both ways, the same bits (core.parallel.PrangeLoop).
+@prange_loop
+def _vlasov_forces(x, w, group, offsets, pid, func, amp, scale, rc2, acc, epot):
     """Accelerations of (2-9) and per-particle potentials (see :func:`_target_force`)."""
     dim = x.shape[1]
     for i in nb.prange(x.shape[0]):
@@ -337,30 +367,10 @@ def _vlasov_forces_par(x, w, group, offsets, pid, func, amp, scale, rc2, acc, ep
         epot[i] = e
 
 
-@nb.njit(cache=True)
-def _vlasov_forces_ser(x, w, group, offsets, pid, func, amp, scale, rc2, acc, epot):
-    """Serial twin of :func:`_vlasov_forces_par`, bit for bit the same."""
-    dim = x.shape[1]
-    for i in range(x.shape[0]):
-        a0, a1, a2, e = _target_force(i, x, w, group, offsets, pid, func, amp, scale, rc2)
-        acc[i, 0] = a0
-        if dim > 1:
-            acc[i, 1] = a1
-        if dim > 2:
-            acc[i, 2] = a2
-        epot[i] = e
-
-
-#: Up to this many pairs (the sum of the squared group sizes) the forces run
-#: serially: waking the thread pool costs tens of microseconds on an idle
-#: machine but milliseconds on a loaded one.
-SERIAL_PAIRS = 262144
-
-
 # ------------------------------------------------------------------ model
 
 
-class Vlasov(Model):
+class Vlasov(ParticleGroups, Model):
     r"""The N-particle Vlasov system (2-9) with a smooth pair potential.
 
     With weights :math:`w_i` (:math:`1/N` in (2-9); a group's weights are
@@ -429,7 +439,7 @@ class Vlasov(Model):
             raise ConfigError("v", f"velocities must have the shape of x {x.shape}, got {v.shape}")
         v = np.ascontiguousarray(v.reshape(x.shape))
         n = len(x)
-        self.offsets = group_offsets(offsets, n)
+        self._set_groups(offsets, n)
         sizes = np.diff(self.offsets)
         if weights is None:
             weights = np.repeat(1.0 / sizes, sizes)
@@ -438,9 +448,6 @@ class Vlasov(Model):
             raise ConfigError(
                 "weights", f"must be {n} finite numbers, got shape {self.weights.shape}"
             )
-        self.group = np.repeat(np.arange(sizes.size, dtype=np.int64), sizes)
-        #: run the pair sums in a prange loop (``False``: serial; same bits)
-        self.parallel = int(np.sum(sizes**2)) > SERIAL_PAIRS
         self.potential = get_potential(self.params["potential"])
         pid = _POTENTIAL_IDS.get(self.potential.func, -1)
         self._pot_args = (pid, None) if pid >= 0 else (-1, self.potential.func)
@@ -462,14 +469,6 @@ class Vlasov(Model):
         self.state = {"x": x, "v": v, "id": np.arange(n, dtype=np.int64)}
         self._cache: tuple | None = None
 
-    @property
-    def dim(self) -> int:
-        return self.state["x"].shape[1]
-
-    @property
-    def n_groups(self) -> int:
-        return self.offsets.size - 1
-
     def forces(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         r"""Accelerations :math:`-\sum_{j\ne i} w_j\nabla\varphi(x_{ij})` and potentials.
 
@@ -482,9 +481,9 @@ class Vlasov(Model):
             return self._cache[1], self._cache[2]
         acc = np.zeros_like(x)
         epot = np.zeros(len(x))
-        (_vlasov_forces_par if self.parallel else _vlasov_forces_ser)(
-            x, self.weights, self.group, self.offsets, *self._pot_args, self.amplitude,
-            self.scale, self._rc2, acc, epot,
+        _vlasov_forces(
+            self.parallel, x, self.weights, self.group, self.offsets, *self._pot_args,
+            self.amplitude, self.scale, self._rc2, acc, epot,
         )  # fmt: skip
         self._cache = (x, acc, epot)
         return acc, epot
