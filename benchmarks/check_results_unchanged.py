@@ -106,8 +106,10 @@ def record(out: Path, src: Path | None) -> int:
         for label, args in CASES.items():
             d = out / layout / label
             d.parent.mkdir(parents=True, exist_ok=True)
+            # no wall-clock checkpoint: where one falls depends on the machine's load
             cmd = [sys.executable, "-m", "sphvortex", "run", *args, "--max-steps", STEPS,
-                   "--threads", str(threads), "--no-progress", "-q", "-d", str(d)]  # fmt: skip
+                   "--checkpoint-wall", "1e9", "--threads", str(threads), "--no-progress",
+                   "-q", "-d", str(d)]  # fmt: skip
             if ranks > 1:
                 mpiexec = _mpiexec()
                 if mpiexec is None:
@@ -195,7 +197,14 @@ def compare(a: Path, b: Path) -> int:
             problems.append(f"{rel}: diagnostics.csv differs")
         for kind in ("snapshots", "checkpoints"):
             names = sorted(p.name for p in (ra / kind).glob("*.h5"))
-            if names != sorted(p.name for p in (rb / kind).glob("*.h5")):
+            others = sorted(p.name for p in (rb / kind).glob("*.h5"))
+            if kind == "checkpoints" and names != others:
+                # a record made before --checkpoint-wall was raised here can hold one
+                # more checkpoint, written by the wall-clock schedule while numba compiled
+                only = sorted(set(names) ^ set(others))
+                print(f"note: {rel}/{kind}: only in one record: {', '.join(only)}")
+                names = sorted(set(names) & set(others))
+            elif names != others:
                 problems.append(f"{rel}/{kind}: different files")
                 continue
             for name in names:
