@@ -83,6 +83,20 @@ CASES: dict[str, list[str]] = {
     "rankine-patch": ["rankine-patch", "--n", "60"],
     "sph-euler-1d": ["sph-euler-1d", "--n", "100", "--eps", "0.05"],
     "body-vm": ["body", "--resolution", "64", "--re", "200", "--dt", "0.05"],
+    # the shapes queried in their own frame (an ellipse and a round-ended plate)
+    "body-ellipse-plate": [
+        "body",
+        "--body",
+        "ellipse:1,0.5,y=1;plate:1,0.1,ends=round,y=-1",
+        "--resolution",
+        "48",
+        "--re",
+        "200",
+        "--dt",
+        "0.05",
+        "--kick",
+        "0",
+    ],
     "spin-up": ["spin-up"],
 }
 
@@ -95,16 +109,28 @@ def _mpiexec() -> str | None:
     return str(local) if local.exists() else shutil.which("mpiexec")
 
 
-def record(out: Path, src: Path | None) -> int:
-    """Run every case in every layout into ``out/LAYOUT/CASE``."""
+def record(out: Path, src: Path | None, only: list[str] | None = None) -> int:
+    """Run every case (or those named in ``only``) in every layout into ``out/LAYOUT/CASE``.
+
+    With ``only``, ``out`` may be an existing record: its runs of other cases
+    are kept, so a case added to :data:`CASES` can be recorded with an old checkout.
+    """
     env = dict(os.environ)
     if src is not None:
         env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(src), env.get("PYTHONPATH")]))
-    out.mkdir(parents=True, exist_ok=False)
-    refused = {}
+    unknown = sorted(set(only or ()) - set(CASES))
+    if unknown:
+        raise SystemExit(f"--only: unknown case {unknown[0]!r}; allowed: {', '.join(CASES)}")
+    out.mkdir(parents=True, exist_ok=bool(only))
+    listing = out / "refused.json"
+    refused = json.loads(listing.read_text()) if only and listing.exists() else {}
     for layout, (ranks, threads) in LAYOUTS.items():
         for label, args in CASES.items():
+            if only and label not in only:
+                continue
             d = out / layout / label
+            if d.exists():
+                raise SystemExit(f"{d} exists: this record already holds {layout}/{label}")
             d.parent.mkdir(parents=True, exist_ok=True)
             # no wall-clock checkpoint: where one falls depends on the machine's load
             cmd = [sys.executable, "-m", "sphvortex", "run", *args, "--max-steps", STEPS,
@@ -128,7 +154,7 @@ def record(out: Path, src: Path | None) -> int:
                 print(r.stderr, file=sys.stderr)
                 raise SystemExit(f"{layout}/{label} failed (exit {r.returncode})")
             print(f"{layout:9s} {label:22s} {wall:6.1f} s")
-    (out / "refused.json").write_text(json.dumps(refused, indent=1))
+    listing.write_text(json.dumps(refused, indent=1))
     return 0
 
 
@@ -229,12 +255,13 @@ def main(argv=None) -> int:
     r = sub.add_parser("record", help="run the cases with one checkout")
     r.add_argument("out", type=Path, help="new directory for the record")
     r.add_argument("--src", type=Path, help="the checkout's src/ (default: the installed one)")
+    r.add_argument("--only", help="comma-separated case labels to add to a record")
     c = sub.add_parser("compare", help="compare two records")
     c.add_argument("a", type=Path)
     c.add_argument("b", type=Path)
     args = ap.parse_args(argv)
     if args.verb == "record":
-        return record(args.out, args.src)
+        return record(args.out, args.src, args.only.split(",") if args.only else None)
     return compare(args.a, args.b)
 
 

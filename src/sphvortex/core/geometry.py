@@ -242,7 +242,6 @@ class Circle(Body):
         return self.radius
 
 
-@nb.njit(cache=True)
 def _query_in_frame(x, center, rot, kernel, *shape):
     """:meth:`Body.query` of a shape whose compiled ``kernel`` works in its own frame.
 
@@ -258,6 +257,7 @@ def _query_in_frame(x, center, rot, kernel, *shape):
     return dist, near @ rot.T + center, normal @ rot.T
 
 
+@nb.njit(cache=True)
 def _ellipse_root(r0, z0, z1, g):
     # bisection for s with (r0 z0/(s + r0))^2 + (z1/(s + 1))^2 = 1 (Eberly 2013,
     # "Distance from a point to an ellipse"): robust for every point, including
