@@ -93,7 +93,7 @@ from ..vortex import loads
 from ..vortex.scheme import VortexMethod
 from .base import Case, Figure, cases, start_params
 from .cylinder import MIN_SATURATED_PERIODS, SATURATION_TOLERANCE, Cylinder
-from .vm_setup import require_dt, vm_model, vm_params
+from .vm_setup import require_dt, start_options, vm_model, vm_params
 
 __all__ = ["BodyFlow", "BodyGeometry", "MomentVortexMethod", "body_panels", "reference_length"]
 
@@ -420,19 +420,13 @@ class BodyFlow(Case):
         if cfg["method"] != "vm":
             raise ConfigError("method", f"got {cfg['method']!r}; allowed: vm")
         geo = self.geometry(cfg)
-        rate = self.U / 0.5 if cfg["kick_mode"] == "rotation" else self.U
         kw = dict(
             nu=self.U / cfg["re"],
             u_inf=(self.U, 0.0),
             panels=self.panels(cfg),
             speed=self.U,
             length=1.0,
-            start=cfg["start"],
-            start_time=cfg["start_time"],
-            perturbation=cfg["kick_mode"] if cfg["kick"] != 0.0 else "none",
-            perturbation_amplitude=cfg["kick"] * rate,
-            perturbation_start=cfg["kick_start"],
-            perturbation_duration=cfg["kick_duration"],
+            **start_options(cfg, self.U, 1.0),
         )
         try:
             # the options of the vortex-method cases (grid spacing, band spacing ...) exactly

@@ -36,6 +36,7 @@ from ..sph.lattice import KINDS as LATTICES
 from .base import MACH_MIN, Case, Figure, cases, start_params
 from .vm_setup import (
     require_dt,
+    start_options,
     vm_model,
     vm_params,
 )
@@ -558,16 +559,7 @@ class Cylinder(CylinderFlow):
             from .sph_cylinder import build_model
 
             return build_model(self, cfg)
-        rate = self.U / (0.5 * self.D) if cfg["kick_mode"] == "rotation" else self.U
-        return self.build_vm(
-            cfg,
-            start=cfg["start"],
-            start_time=cfg["start_time"],
-            perturbation=cfg["kick_mode"] if cfg["kick"] != 0.0 else "none",
-            perturbation_amplitude=cfg["kick"] * rate,
-            perturbation_start=cfg["kick_start"],
-            perturbation_duration=cfg["kick_duration"],
-        )
+        return self.build_vm(cfg, **start_options(cfg, self.U, self.D))
 
     @staticmethod
     def references(re: float) -> dict[str, float]:

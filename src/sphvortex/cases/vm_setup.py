@@ -158,3 +158,20 @@ def lamb_oseen_particles(model, gamma: float, centre, age: float):
 def require_dt(cfg):
     if cfg.get("dt") is None:
         raise ConfigError("dt", "the vortex method needs a fixed time step: give --dt")
+
+
+def start_options(cfg: dict, speed: float, length: float) -> dict:
+    """The vortex method's start and pulse keywords from a case's :func:`start_params`.
+
+    A rotation pulse's peak ``kick`` is in units of :math:`U/(L/2)`, a
+    translation's in :math:`U`; ``kick = 0`` is no pulse.
+    """
+    rate = speed / (0.5 * length) if cfg["kick_mode"] == "rotation" else speed
+    return dict(
+        start=cfg["start"],
+        start_time=cfg["start_time"],
+        perturbation=cfg["kick_mode"] if cfg["kick"] != 0.0 else "none",
+        perturbation_amplitude=cfg["kick"] * rate,
+        perturbation_start=cfg["kick_start"],
+        perturbation_duration=cfg["kick_duration"],
+    )
