@@ -497,3 +497,52 @@ def test_a_hex_inflow_creates_the_mass_flux_it_prescribes():
 def test_a_hex_buffer_across_y_is_refused():
     with pytest.raises(ConfigError, match="lattice"):
         InflowBuffer(0.0, (0.0, 1.0), (0.0, 1.0), axis=1, lattice="hex")
+
+
+@pytest.mark.parametrize("acoustics", ["reflecting", "non-reflecting"])
+@pytest.mark.parametrize("velocity", ["extrapolated", "profile"])
+def test_a_profile_outflow_keeps_the_shear_the_section_mean_erases(velocity, acoustics):
+    """A two-speed stream through the outflow: ``profile`` keeps both speeds in the buffer.
+
+    The section mean gives every buffer particle one velocity; a wake (slow
+    core, fast sides) is then sped up at the plane, which lowers the
+    pressure upstream. ``profile`` takes the mean at each particle's height.
+    """
+    H, dx, L = 1.0, 1.0 / 8, 1.0
+    lat = box_lattice([0.0, 0.0], [L, H], dx)
+    u0 = np.zeros_like(lat.x)
+    slow = lat.x[:, 1] > 0.5 * H
+    u0[:, 0] = np.where(slow, 0.55, 1.0)
+    fluid = Particles(lat.x, lat.volume, u=u0, p=np.zeros(len(lat.x)))
+    domain, walls = sv.cases["sph-channel-flow"].channel(L, H, dx)
+    bounds = [
+        InflowBuffer(0.0, (0.0, 0.5 * H), (1.0, 0.0), name="fast"),
+        InflowBuffer(0.0, (0.5 * H, H), (0.55, 0.0), name="slow"),
+        OutflowBuffer(
+            L,
+            (0.0, H),
+            name="outflow",
+            velocity=velocity,
+            acoustics=acoustics,
+            reference_velocity=0.775 if acoustics == "non-reflecting" else None,
+        ),
+    ]
+    model = schemes["delta"](
+        fluid, domain, "rk4", walls=walls,
+        ghost_lattice=("square", dx, (0.0, 0.0)), open_boundaries=bounds,
+        c0=10.0, rho0=1.0, nu=0.01,
+    )  # fmt: skip
+    t, dt = 0.0, model.stable_dt(0.0)
+    for k in range(1, 30):
+        model.step(t, dt, k)
+        t += dt
+    out = next(b for b in model._open if b.name == "outflow")
+    assert len(out) > 0
+    y, u = out.p["x"][:, 1], out.p["u"][:, 0]
+    jump = float(np.mean(u[y < 0.3 * H]) - np.mean(u[y > 0.7 * H]))
+    if velocity == "profile":
+        # most of the 0.45 U between the streams survives the plane
+        assert jump > 0.3, jump
+    else:
+        assert np.ptp(u) == 0.0
+    assert np.all(np.isfinite(out.p["rho"])) and np.all(out.p["rho"] > 0.0)

@@ -467,6 +467,10 @@ class Cylinder(CylinderFlow):
         Param("p0", 1.0, "sph: background pressure of (3-1) [ρU²]", float, 0.0, 1e4),
         Param("acoustics", "non-reflecting", "sph: open boundaries non-reflecting (Lastiwka "
               "et al. 2009) or reflecting", str, choices=("non-reflecting", "reflecting")),
+        Param("outflow", "section", "sph: the outflow buffer's velocity: the section mean of "
+              "the fluid at the plane (section), or that mean at each transverse place "
+              "(profile: the wake leaves with its deficit)", str,
+              choices=("section", "profile")),
         Param("ghosts", "fitted", "sph: the cylinder's ghosts on rings parallel to the wall "
               "(fitted) or on the lattice's cells inside it (lattice: a staircase)", str,
               choices=("fitted", "lattice")),
@@ -490,7 +494,7 @@ class Cylinder(CylinderFlow):
         "vm": ("kick_mode", "kick", "core", "core_ratio",
                "diffusion", "diffusion_every", "drop_tol", "grid_h", "band_spacing",
                "max_particles", "wake_cut", "far_wake", "far_cell", "fmm_tol", "probes"),
-        "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics", "ghosts",
+        "sph": ("upstream", "downstream", "width", "mach", "p0", "acoustics", "outflow", "ghosts",
                 "fluid", "lattice", "shift_correction", "h_over_dx", "delta", "shift_max",
                 "streak_fraction", "sph_kick"),
     }  # fmt: skip

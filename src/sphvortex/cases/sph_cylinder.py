@@ -142,7 +142,8 @@ class SPHCylinderLayout:
 
     def model(
         self, scheme, integrator, re, mach, ramp, p0, acoustics="non-reflecting",
-        ghosts="fitted", fluid="packed", lattice="square", spin=None, **extra,
+        ghosts="fitted", fluid="packed", lattice="square", spin=None, outflow="section",
+        **extra,
     ):  # fmt: skip
         r"""The SPH model (``scheme`` registered in :data:`sphvortex.sph.schemes`).
 
@@ -193,7 +194,8 @@ class SPHCylinderLayout:
         bounds = [
             InflowBuffer(x0, (y0, y1), lambda t: (speed(t), 0.0), name="inflow",
                          acoustics=acoustics, lattice=lattice),
-            OutflowBuffer(x1, (y0, y1), name="outflow", velocity="extrapolated",
+            OutflowBuffer(x1, (y0, y1), name="outflow",
+                          velocity="profile" if outflow == "profile" else "extrapolated",
                           acoustics=acoustics, reference_velocity=speed if nr else None,
                           lattice=lattice),
         ]  # fmt: skip
@@ -321,7 +323,8 @@ def build_model(case, cfg):
     return case.sph_layout(cfg).model(
         cfg["scheme"], cfg["integrator"], cfg["re"], cfg["mach"], cfg["start_time"],
         cfg["p0"], acoustics=cfg["acoustics"], ghosts=cfg["ghosts"], fluid=cfg["fluid"],
-        lattice=cfg["lattice"], spin=spin_of(case, cfg), **scheme_options(cfg),
+        lattice=cfg["lattice"], spin=spin_of(case, cfg), outflow=cfg.get("outflow", "section"),
+        **scheme_options(cfg),
     )  # fmt: skip
 
 

@@ -103,7 +103,7 @@ __all__ = ["InflowBuffer", "OpenBoundary", "OpenBoundaryTransfer", "OutflowBuffe
 
 _KEYS = ("x", "u", "rho", "m", "id")
 _SIDES = ("lower", "upper")
-_OUT_VELOCITY = ("frozen", "extrapolated")
+_OUT_VELOCITY = ("frozen", "extrapolated", "profile")
 _ACOUSTICS = ("reflecting", "non-reflecting")
 
 
@@ -293,6 +293,40 @@ class OpenBoundary:
             "p": float(np.mean(self.eos.pressure(rho))),
             "rho": float(np.mean(rho)),
         }
+
+    def section_profile(self, fluid, targets, exclude=None) -> dict | None:
+        r"""The fluid's state within :math:`r_c` of the plane, at the transverse places ``targets``.
+
+        As :meth:`section_mean`, but resolved across the section: the means
+        at transverse coordinate :math:`y_i` are weighted by the Wendland
+        weight :math:`w = (1 - q)^3 (1 + 3q)`, :math:`q = |y_i - y_j|/r_c`,
+        so a wake crossing the plane keeps its profile (zero normal gradient
+        at every :math:`y`). Keys as :meth:`section_mean`, each an array
+        over ``targets``; None if no fluid is there.
+        """
+        s = -self.normal_coord(fluid["x"])
+        near = (s > 0.0) & (s < self.rc)
+        if exclude is not None:
+            near &= ~exclude
+        if not np.any(near):
+            return None
+        yj = fluid["x"][near, 1 - self.axis]
+        u = fluid["u"][near]
+        rho = fluid["rho"][near]
+        p = self.eos.pressure(rho)
+        q = np.abs(np.asarray(targets, dtype=float)[:, None] - yj[None, :]) / self.rc
+        w = np.where(q < 1.0, (1.0 - q) ** 3 * (1.0 + 3.0 * q), 0.0)
+        total = w.sum(axis=1)
+        # a target with no fluid within r_c across (never in a filled channel) takes the mean
+        empty = total <= 0.0
+        w[empty] = 1.0
+        total[empty] = w.shape[1]
+        un = self.sign * (w @ u[:, self.axis]) / total
+        ut = (w @ u[:, 1 - self.axis]) / total
+        uu = np.empty((len(total), 2))
+        uu[:, self.axis] = self.sign * un
+        uu[:, 1 - self.axis] = ut
+        return {"u": uu, "un": un, "ut": ut, "p": (w @ p) / total, "rho": (w @ rho) / total}
 
     def normal_coord(self, x) -> np.ndarray:
         r""":math:`s = \sigma(x_a - x_b)`, positive on the buffer's side of the plane."""
@@ -545,7 +579,10 @@ class OutflowBuffer(OpenBoundary):
         ``"frozen"``: each particle keeps the velocity it crossed with;
         ``"extrapolated"``: after every step all take the mean velocity of
         the fluid within :math:`r_c` upstream of the plane (zero normal
-        gradient, section mean, as for the inflow density).
+        gradient, section mean, as for the inflow density); ``"profile"``:
+        each takes that mean at its own transverse place
+        (:meth:`~OpenBoundary.section_profile`), so a wake leaves with its
+        velocity deficit instead of being made uniform at the plane.
     acoustics : {"reflecting", "non-reflecting"}
         Pressure fixed at :math:`p_{\rm out}` (default), or the characteristic
         state of the module docstring (needs ``reference_velocity`` and
@@ -575,9 +612,10 @@ class OutflowBuffer(OpenBoundary):
         super().__init__(position, span, axis, side, depth, name, lattice)
         self.acoustics = _acoustics(acoustics)
         if self.acoustics == "non-reflecting":
-            if velocity != "extrapolated":
+            if velocity not in ("extrapolated", "profile"):
                 raise ConfigError(
-                    "velocity", f"got {velocity!r}; allowed with non-reflecting: extrapolated"
+                    "velocity",
+                    f"got {velocity!r}; allowed with non-reflecting: extrapolated, profile",
                 )
             if reference_velocity is None:
                 raise ConfigError(
@@ -625,17 +663,27 @@ class OutflowBuffer(OpenBoundary):
             self.p = _join(self.p, new)
             self.counts["n_out"] += len(new["m"])
             self.masses["mass_out"] += float(np.sum(new["m"]))
-        if self.velocity_mode == "extrapolated" and len(self):
+        if self.velocity_mode != "frozen" and len(self):
             mean = self.section_mean(fluid, exclude=cross)
+            profile = None
+            if self.velocity_mode == "profile" and mean is not None:
+                tr = self.p["x"][:, 1 - self.axis]
+                profile = self.section_profile(fluid, tr, exclude=cross)
             if mean is not None:
                 if self.acoustics == "non-reflecting":
-                    self._characteristic_state(mean, t)
+                    self._characteristic_state(mean, t, profile)
+                elif profile is not None:
+                    self.p["u"] = profile["u"]
                 else:
                     self.p["u"] = np.array(np.broadcast_to(mean["u"], self.p["u"].shape))
         return cross
 
-    def _characteristic_state(self, mean, t) -> None:
-        """Buffer state from the section means ``mean`` (:meth:`section_mean`) at ``t``."""
+    def _characteristic_state(self, mean, t, profile=None) -> None:
+        """Buffer state from the section means ``mean`` (:meth:`section_mean`) at ``t``.
+
+        With ``profile`` (:meth:`~OpenBoundary.section_profile` at the buffer
+        particles) each particle adds its place's departure from the means.
+        """
         un, ut, p = mean["un"], mean["ut"], mean["p"]
         p_out = self.eos.p0 if self.pressure is None else float(self.pressure)
         z = self.eos.rho0 * self.eos.c0
@@ -645,8 +693,15 @@ class OutflowBuffer(OpenBoundary):
         u[self.axis] = self.sign * 0.5 * (j_out + u_ref)
         u[1 - self.axis] = ut
         pb = p_out + 0.5 * z * (j_out - u_ref)
-        self.p["u"] = np.array(np.broadcast_to(u, self.p["u"].shape))
-        self.p["rho"] = np.full(len(self), float(self.eos.density(np.array([pb]))[0]))
+        if profile is None:
+            self.p["u"] = np.array(np.broadcast_to(u, self.p["u"].shape))
+            self.p["rho"] = np.full(len(self), float(self.eos.density(np.array([pb]))[0]))
+            return
+        # a plane acoustic wave is uniform over the section: the characteristic
+        # state acts on the section mean, and the profile's departures from it
+        # (a wake's deficit, its pressure) leave with the flow unchanged
+        self.p["u"] = u + (profile["u"] - mean["u"])
+        self.p["rho"] = self.eos.density(pb + (profile["p"] - p))
 
 
 class OpenBoundaryTransfer:
