@@ -173,26 +173,34 @@ def test_patching_the_wall_pair_list_changes_no_bit():
     assert all(np.array_equal(s1[k], s2[k]) for k in s1)
 
 
-def test_two_inflows_keep_the_order_key():
-    # layers of two inflows at different speeds cross on different steps, so their
-    # creation ids interleave: the created particles must still come last by id
-    H, U, dx = 1.0, 1.0, 1.0 / 8
-    L = 1.0
+def _two_stream_channel(slow_fluid: bool, **outflow):
+    """A unit channel fed by two inflows, U below mid-height and 0.55 U above.
+
+    ``slow_fluid`` starts the fluid with the same two speeds (else all at U);
+    ``outflow`` are the :class:`OutflowBuffer`'s options.
+    """
+    H, U, dx, L = 1.0, 1.0, 1.0 / 8, 1.0
     lat = box_lattice([0.0, 0.0], [L, H], dx)
     u0 = np.zeros_like(lat.x)
-    u0[:, 0] = U
+    u0[:, 0] = np.where(slow_fluid & (lat.x[:, 1] > 0.5 * H), 0.55 * U, U)
     fluid = Particles(lat.x, lat.volume, u=u0, p=np.zeros(len(lat.x)))
     domain, walls = sv.cases["sph-channel-flow"].channel(L, H, dx)
     bounds = [
         InflowBuffer(0.0, (0.0, 0.5 * H), (U, 0.0), name="fast"),
         InflowBuffer(0.0, (0.5 * H, H), (0.55 * U, 0.0), name="slow"),
-        OutflowBuffer(L, (0.0, H), name="outflow", velocity="extrapolated"),
+        OutflowBuffer(L, (0.0, H), name="outflow", **outflow),
     ]
-    model = schemes["delta"](
+    return schemes["delta"](
         fluid, domain, "rk4", walls=walls,
         ghost_lattice=("square", dx, (0.0, 0.0)), open_boundaries=bounds,
         c0=10.0, rho0=1.0, nu=0.01,
     )  # fmt: skip
+
+
+def test_two_inflows_keep_the_order_key():
+    # layers of two inflows at different speeds cross on different steps, so their
+    # creation ids interleave: the created particles must still come last by id
+    model = _two_stream_channel(slow_fluid=False, velocity="extrapolated")
     t, dt = 0.0, model.stable_dt(0.0)
     for k in range(1, 80):
         model.step(t, dt, k)
@@ -508,29 +516,10 @@ def test_a_profile_outflow_keeps_the_shear_the_section_mean_erases(velocity, aco
     core, fast sides) is then sped up at the plane, which lowers the
     pressure upstream. ``profile`` takes the mean at each particle's height.
     """
-    H, dx, L = 1.0, 1.0 / 8, 1.0
-    lat = box_lattice([0.0, 0.0], [L, H], dx)
-    u0 = np.zeros_like(lat.x)
-    slow = lat.x[:, 1] > 0.5 * H
-    u0[:, 0] = np.where(slow, 0.55, 1.0)
-    fluid = Particles(lat.x, lat.volume, u=u0, p=np.zeros(len(lat.x)))
-    domain, walls = sv.cases["sph-channel-flow"].channel(L, H, dx)
-    bounds = [
-        InflowBuffer(0.0, (0.0, 0.5 * H), (1.0, 0.0), name="fast"),
-        InflowBuffer(0.0, (0.5 * H, H), (0.55, 0.0), name="slow"),
-        OutflowBuffer(
-            L,
-            (0.0, H),
-            name="outflow",
-            velocity=velocity,
-            acoustics=acoustics,
-            reference_velocity=0.775 if acoustics == "non-reflecting" else None,
-        ),
-    ]
-    model = schemes["delta"](
-        fluid, domain, "rk4", walls=walls,
-        ghost_lattice=("square", dx, (0.0, 0.0)), open_boundaries=bounds,
-        c0=10.0, rho0=1.0, nu=0.01,
+    H = 1.0
+    model = _two_stream_channel(
+        slow_fluid=True, velocity=velocity, acoustics=acoustics,
+        reference_velocity=0.775 if acoustics == "non-reflecting" else None,
     )  # fmt: skip
     t, dt = 0.0, model.stable_dt(0.0)
     for k in range(1, 30):

@@ -95,6 +95,7 @@ import math
 
 import numpy as np
 
+from ..core.kernels import get_kernel
 from ..errors import ConfigError
 from .decomposition import NEW_KEY
 from .lattice import KINDS, hex_rows
@@ -104,6 +105,8 @@ __all__ = ["InflowBuffer", "OpenBoundary", "OpenBoundaryTransfer", "OutflowBuffe
 _KEYS = ("x", "u", "rho", "m", "id")
 _SIDES = ("lower", "upper")
 _OUT_VELOCITY = ("frozen", "extrapolated", "profile")
+#: the weight across the section of the ``"profile"`` outflow
+_TRANSVERSE_KERNEL = get_kernel("wendland-c2", 1)
 _ACOUSTICS = ("reflecting", "non-reflecting")
 
 
@@ -271,6 +274,14 @@ class OpenBoundary:
                     f"an opening [{lo:g}, {hi:g}] between the walls",
                 )
 
+    def _near_plane(self, fluid, exclude=None) -> np.ndarray | None:
+        """Mask of the fluid within :math:`r_c` upstream of the plane, or None if none is."""
+        s = -self.normal_coord(fluid["x"])
+        near = (s > 0.0) & (s < self.rc)
+        if exclude is not None:
+            near &= ~exclude
+        return near if np.any(near) else None
+
     def section_mean(self, fluid, exclude=None) -> dict | None:
         r"""Section means of the fluid within :math:`r_c` of the plane (None if none is there).
 
@@ -278,11 +289,8 @@ class OpenBoundary:
         the fluid's outward normal, towards the buffer, and along the plane),
         ``p`` and ``rho``. ``exclude`` masks particles out (those just taken over).
         """
-        s = -self.normal_coord(fluid["x"])
-        near = (s > 0.0) & (s < self.rc)
-        if exclude is not None:
-            near &= ~exclude
-        if not np.any(near):
+        near = self._near_plane(fluid, exclude)
+        if near is None:
             return None
         u = fluid["u"][near]
         rho = fluid["rho"][near]
@@ -298,24 +306,22 @@ class OpenBoundary:
         r"""The fluid's state within :math:`r_c` of the plane, at the transverse places ``targets``.
 
         As :meth:`section_mean`, but resolved across the section: the means
-        at transverse coordinate :math:`y_i` are weighted by the Wendland
-        weight :math:`w = (1 - q)^3 (1 + 3q)`, :math:`q = |y_i - y_j|/r_c`,
+        at transverse coordinate :math:`y_i` are weighted by the 1D Wendland
+        C2 kernel of :math:`|y_i - y_j|` with support :math:`r_c` (Shepard-normalised),
         so a wake crossing the plane keeps its profile (zero normal gradient
         at every :math:`y`). Keys as :meth:`section_mean`, each an array
         over ``targets``; None if no fluid is there.
         """
-        s = -self.normal_coord(fluid["x"])
-        near = (s > 0.0) & (s < self.rc)
-        if exclude is not None:
-            near &= ~exclude
-        if not np.any(near):
+        near = self._near_plane(fluid, exclude)
+        if near is None:
             return None
         yj = fluid["x"][near, 1 - self.axis]
         u = fluid["u"][near]
         rho = fluid["rho"][near]
         p = self.eos.pressure(rho)
-        q = np.abs(np.asarray(targets, dtype=float)[:, None] - yj[None, :]) / self.rc
-        w = np.where(q < 1.0, (1.0 - q) ** 3 * (1.0 + 3.0 * q), 0.0)
+        dy = np.abs(np.asarray(targets, dtype=float)[:, None] - yj[None, :])
+        # the 1D Wendland C2 kernel with its support 2h at r_c
+        w = _TRANSVERSE_KERNEL.w(dy.ravel(), 0.5 * self.rc).reshape(dy.shape)
         total = w.sum(axis=1)
         # a target with no fluid within r_c across (never in a filled channel) takes the mean
         empty = total <= 0.0
