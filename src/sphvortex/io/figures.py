@@ -143,5 +143,5 @@ def plot_load_histories(
         ax.set_xlabel(time_label)
         ax.set_ylabel(ylabel)
         ax.set_title(title, fontsize=9)
-        ax.legend(fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="best")  # where it covers the least of the curves
     return [finish(fig, path)]
